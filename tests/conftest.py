@@ -8,10 +8,13 @@ run beside a running demo) never hear each other.
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 TESTS = Path(__file__).resolve().parent
 ROOT = TESTS.parent
+# Shared helpers for all suites live in tests/support (import support.<module>).
+sys.path.insert(0, str(TESTS))
 
 os.environ["CYCLONEDDS_URI"] = (TESTS / "cyclonedds-loopback.xml").as_uri()
 # Domains 1..200 keep every port of the range below 65535; the pid spreads concurrent runs.
