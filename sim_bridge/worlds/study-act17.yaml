@@ -1,0 +1,11 @@
+description: "Table 4: Both actions, when distance is not far, and width is very-small, or speed is very-fast (4, ~17%); every object is a sound-maker"
+layout: study-24
+sound_makers: all
+sounding_actions:
+  - {action_type: grasp, width: very-small, distance: {not: far}}
+  - {action_type: poke, speed: very-fast, distance: {not: far}}
+actions:
+  # Table 3 has four speeds and four widths; their nominal physical values (the distance
+  # nominals stay those of hw/<robot>.yaml).
+  speed: {very-slow: 0.5, slow: 1.5, fast: 3.5, very-fast: 6.0}
+  width: {very-small: 0.03, small: 0.06, large: 0.10, very-large: 0.14}

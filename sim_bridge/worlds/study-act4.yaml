@@ -1,0 +1,10 @@
+description: "Table 4: Only grasp, when distance is close, and width is very-small (1, ~4%); every object is a sound-maker"
+layout: study-24
+sound_makers: all
+sounding_actions:
+  - {action_type: grasp, width: very-small, distance: close}
+actions:
+  # Table 3 has four speeds and four widths; their nominal physical values (the distance
+  # nominals stay those of hw/<robot>.yaml).
+  speed: {very-slow: 0.5, slow: 1.5, fast: 3.5, very-fast: 6.0}
+  width: {very-small: 0.03, small: 0.06, large: 0.10, very-large: 0.14}
