@@ -1,0 +1,648 @@
+"""The exploration state machine of Sect. 3, event-driven, with time as an input.
+
+observe -> approach -> act -> observe_outcome -> return -> update, and in social exploration
+an observing state (``observe_partner``) after each own interaction in which the learner waits
+for the partner's demonstration and updates from it; the partner waits for its turn
+(``wait_turn``) and demonstrates by its policy with the same act/observe machinery.
+
+The machine owns no thread and no clock: the node calls ``on_*`` with each message and ``tick``
+periodically, always passing the current time, and publishes the outputs each call returns, in
+order. Every state has a timeout and named failures; a failure is reported on the state topic,
+then retried (same choice) up to ``max_retries`` times, then the interaction is skipped without
+being counted; more than ``max_skips`` skips in a row abort the session (state ``failed``).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from playmates.behaviour import BehaviourError
+from playmates.behaviour.navigation import Adjustment, GoToPose, Limits, Standoff, target_blob
+from playmates.behaviour.persistence import SessionStore
+from playmates.behaviour.places import Playground
+from playmates.behaviour.roles import Choice, Role, Saliencies
+from playmates.behaviour.signals import (
+    ArmCommand,
+    ArmStatus,
+    BlobFrame,
+    InteractionOut,
+    Output,
+    Pose2D,
+    SaliencyReport,
+    SoundEvent,
+    StateReport,
+    Turn,
+    TurnOut,
+    Velocity,
+)
+from playmates.behaviour.turns import TurnTaker
+
+log = logging.getLogger(__name__)
+
+# States (the values of BehaviourState.state).
+OBSERVE = "observe"
+APPROACH = "approach"
+ACT = "act"
+OBSERVE_OUTCOME = "observe_outcome"
+RETURN = "return"
+UPDATE = "update"
+OBSERVE_PARTNER = "observe_partner"
+WAIT_TURN = "wait_turn"
+DONE = "done"
+FAILED = "failed"
+STATES = (OBSERVE, APPROACH, ACT, OBSERVE_OUTCOME, RETURN, UPDATE, OBSERVE_PARTNER, WAIT_TURN, DONE, FAILED)
+
+# Named failures (the values of BehaviourState.failure).
+OBJECT_NOT_SEEN = "object_not_seen"
+OBJECT_MISMATCH = "object_mismatch"
+ACTION_FAILED = "action_failed"
+ARM_NO_ANSWER = "arm_no_answer"
+NAVIGATION_TIMEOUT = "navigation_timeout"
+DISTANCE_UNREACHED = "distance_unreached"
+PARTNER_SILENT = "partner_silent"
+OBSERVATION_MISSING = "observation_missing"
+FAILURES = (OBJECT_NOT_SEEN, OBJECT_MISMATCH, ACTION_FAILED, ARM_NO_ANSWER, NAVIGATION_TIMEOUT,
+            DISTANCE_UNREACHED, PARTNER_SILENT, OBSERVATION_MISSING)
+
+#: Nominal acting distances, object centre to the front of the base (docs/architecture.md).
+NOMINAL_DISTANCES = {"close": 0.10, "middle": 0.17, "far": 0.24}
+
+
+@dataclass(frozen=True)
+class Timeouts:
+    """Seconds each state may last before its failure is declared."""
+
+    observe: float = 5.0  # a fresh BlobArray showing the chosen object
+    approach: float = 60.0  # navigation plus distance adjustment
+    act: float = 20.0  # ArmAction sent -> ArmStatus DONE or FAILED
+    return_home: float = 60.0
+    partner: float = 300.0  # waiting for the other robot's turn (it is acting meanwhile)
+    observation: float = 15.0  # the partner's turn came, its interaction record has not
+
+    def check(self) -> None:
+        for name, value in vars(self).items():
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise BehaviourError(f"timeout {name} must be a positive number of seconds, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The parameters of one robot's behaviour (the node's ROS parameters)."""
+
+    robot: str
+    budget: int = 8
+    partner: str = ""  # the other robot; required when the role is social
+    first: str = ""  # who holds the first turn; "" means the learner
+    distances: Mapping[str, float] = field(default_factory=lambda: dict(NOMINAL_DISTANCES))
+    outcome_window: float = 4.0  # s after the action starts in which a sound onset counts
+    outcome_grace: float = 0.5  # s more to wait for the detector to report a late onset
+    max_retries: int = 2
+    max_skips: int = 3
+    turn_resend: float = 1.0
+    ack_resend: float = 2.0
+    timeouts: Timeouts = field(default_factory=Timeouts)
+    limits: Limits = field(default_factory=Limits)
+    standoff: Standoff = field(default_factory=Standoff)
+    adjustment: Adjustment = field(default_factory=Adjustment)
+
+    def check(self) -> None:
+        if not self.robot:
+            raise BehaviourError("the behaviour needs the robot's name (parameter 'robot')")
+        if not isinstance(self.budget, int) or self.budget < 1:
+            raise BehaviourError(f"budget must be a positive number of interactions, got {self.budget!r}")
+        for name in ("outcome_window", "turn_resend", "ack_resend"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise BehaviourError(f"{name} must be a positive number of seconds, got {value!r}")
+        if not (math.isfinite(self.outcome_grace) and self.outcome_grace >= 0):
+            raise BehaviourError(f"outcome_grace must be >= 0 s, got {self.outcome_grace!r}")
+        if self.max_retries < 0 or self.max_skips < 0:
+            raise BehaviourError("max_retries and max_skips must be >= 0")
+        for value, metres in self.distances.items():
+            if not (math.isfinite(metres) and 0.0 < metres < 1.0):
+                raise BehaviourError(f"nominal distance {value}={metres!r} m must be in (0, 1)")
+        self.timeouts.check()
+        self.limits.check()
+
+
+@dataclass
+class Attempt:
+    """The interaction being tried: its choice survives retries, its progress does not."""
+
+    choice: Choice
+    failures: int = 0
+    phase: str = ""  # approach: navigate, measure, nudge
+    steps: int = 0
+    stopped_at: float = 0.0
+    context: dict[str, str] = field(default_factory=dict)
+    action_id: int = 0
+    action_started: float = 0.0
+    arm_started: bool = False
+    arm_done_at: float | None = None
+
+
+class Behaviour:
+    """One robot's exploration: feed it events, publish what it returns."""
+
+    def __init__(self, settings: Settings, role: Role, playground: Playground,
+                 store: SessionStore | None = None) -> None:
+        settings.check()
+        self.settings = settings
+        self.role = role
+        self.playground = playground
+        self.store = store
+        self.home = playground.home(settings.robot)
+        self.turns: TurnTaker | None = None
+        if role.social:
+            if not settings.partner:
+                raise BehaviourError(
+                    f"{role.kind} {role.label!r} is social: set parameter 'partner' to the other robot's name"
+                )
+            learner = settings.robot if role.kind == "learner" else settings.partner
+            self.turns = TurnTaker(settings.robot, settings.partner, settings.first or learner,
+                                   settings.turn_resend)
+        # The durable session (persistence.py).
+        self.sequence = 0
+        self.completed = 0
+        self.skipped = 0
+        self.unacked: dict[int, dict[str, Any]] = {}
+        self.pending_update: dict[str, Any] | None = None
+        self.last_partner_sequence = 0
+        self.awaiting: int | None = None  # the partner's record this turn was handed back with
+        self.next_action_id = 1
+        # Volatile.
+        self.state = ""
+        self.entered = 0.0
+        self.failure_count = 0  # consecutive failures of a waiting or returning state
+        self.consecutive_skips = 0
+        self.pose: Pose2D | None = None
+        self.attempt: Attempt | None = None
+        self.motion: GoToPose | None = None
+        self.sounds: deque[SoundEvent] = deque(maxlen=256)
+        self.partner_records: dict[int, dict[str, Any]] = {}
+        self.turn_taken_at: float | None = None
+        self.saw_frame = False
+        self._last_ack_resend = -math.inf
+        self._out: list[Output] = []
+        self.log: list[StateReport] = []  # every transition, for tests and the node's log
+
+    # ---- inputs --------------------------------------------------------------------------
+    def start(self, now: float) -> list[Output]:
+        """Resume the saved session (if any) and begin by going home."""
+        if self.store is not None:
+            saved = self.store.load()
+            if saved is not None:
+                self._restore(saved)
+                log.info("%s: resumed session: %d interactions done, %d unacknowledged",
+                         self.settings.robot, self.completed, len(self.unacked))
+        for record in self.unacked.values():
+            self._out.append(InteractionOut(dict(record)))
+        self._last_ack_resend = now
+        # Start with a return: after a restart mid-interaction the robot is not at home.
+        self._enter(RETURN, now, detail="going home before the next interaction")
+        return self._flush()
+
+    def on_odom(self, pose: Pose2D, now: float) -> list[Output]:
+        self._drive(pose, now)
+        return self._flush()
+
+    def _drive(self, pose: Pose2D, now: float) -> None:
+        self.pose = pose
+        if self.motion is not None and self.state in (APPROACH, RETURN):
+            linear, angular, arrived = self.motion.step(pose)
+            if not arrived:
+                self._out.append(Velocity(linear, angular))
+            else:
+                self.motion = None
+                self._out.append(Velocity(0.0, 0.0))
+                if self.state == RETURN:
+                    self._after_return(now)
+                else:
+                    self._measure(now)
+
+    def on_blobs(self, frame: BlobFrame, now: float) -> list[Output]:
+        if self.state == OBSERVE:
+            self._observe(frame, now)
+        elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "measure":
+            if now >= self.attempt.stopped_at + self.settings.adjustment.settle:
+                self._adjust(frame, now)
+        return self._flush()
+
+    def on_arm_status(self, status: ArmStatus, now: float) -> list[Output]:
+        attempt = self.attempt
+        if self.state != ACT or attempt is None or status.id != attempt.action_id:
+            return self._flush()  # a status of an earlier action (or of another requester)
+        if status.state == "started":
+            attempt.arm_started = True
+        elif status.state == "done":
+            attempt.arm_done_at = now
+            self._enter(OBSERVE_OUTCOME, now)
+            self._decide_outcome(now)
+        elif status.state == "failed":
+            self._fail(ACTION_FAILED, f"arm reported {attempt.choice.action_string()} failed: "
+                       f"{status.reason or 'no reason given'}", now)
+        return self._flush()
+
+    def on_sound(self, event: SoundEvent, now: float) -> list[Output]:
+        self.sounds.append(event)
+        return self._flush()
+
+    def on_partner_interaction(self, record: Mapping[str, Any], now: float) -> list[Output]:
+        """A record of the partner's interaction (from the relay, already validated and ordered)."""
+        if self.turns is None or record.get("robot") != self.settings.partner:
+            return self._flush()
+        sequence = int(record["sequence"])
+        if sequence <= self.last_partner_sequence or sequence in self.partner_records:
+            return self._flush()  # a resend of one already seen
+        self.partner_records[sequence] = dict(record)
+        if self.state == OBSERVE_PARTNER:
+            self._try_observe(now)
+        return self._flush()
+
+    def on_turn(self, turn: Turn, now: float) -> list[Output]:
+        if self.turns is None:
+            return self._flush()
+        received = self.turns.receive(turn, now)
+        if received.kind == "resend":
+            again = self.turns.due(now) if self.turns.ended else None
+            if again is not None:
+                self._out.append(TurnOut(again))
+        elif received.kind == "ended":
+            self._checkpoint()
+            if self.state not in (DONE, FAILED):
+                self._enter(DONE, now, detail=f"{turn.robot} ended the session at turn {turn.turn}")
+        elif received.kind == "taken":
+            self.turn_taken_at = now
+            if self.role.kind == "learner":
+                self.awaiting = turn.last_sequence if turn.last_sequence > self.last_partner_sequence else None
+            self._checkpoint()
+            if self.state == OBSERVE_PARTNER:
+                self._try_observe(now)
+            elif self.state == WAIT_TURN:
+                self._next(now)
+        return self._flush()
+
+    def on_ack(self, robot: str, sequence: int, now: float) -> list[Output]:
+        if robot == self.settings.robot and self.unacked.pop(int(sequence), None) is not None:
+            self._checkpoint()
+        return self._flush()
+
+    def tick(self, now: float) -> list[Output]:
+        """Check timeouts and resend what is unanswered; call it a few times per second."""
+        self._check_timeout(now)
+        if self.state == OBSERVE_OUTCOME:
+            self._decide_outcome(now)
+        if self.turns is not None:
+            turn = self.turns.due(now)
+            if turn is not None:
+                self._out.append(TurnOut(turn))
+        if self.unacked and now - self._last_ack_resend >= self.settings.ack_resend:
+            self._last_ack_resend = now
+            for record in self.unacked.values():
+                self._out.append(InteractionOut(dict(record)))
+        return self._flush()
+
+    # ---- states --------------------------------------------------------------------------
+    def _enter(self, state: str, now: float, *, failure: str = "", detail: str = "") -> None:
+        previous, self.state, self.entered = self.state, state, now
+        choice = self.attempt.choice if self.attempt is not None else None
+        report = StateReport(
+            state=state, previous_state=previous, interaction=self.completed,
+            budget=self.settings.budget,
+            target_object=choice.object_id if choice else "",
+            target_action=choice.action_string() if choice else "",
+            failure=failure, detail=detail,
+        )
+        self.log.append(report)
+        self._out.append(report)
+        level = logging.WARNING if failure else logging.INFO
+        log.log(level, "%s: %s -> %s%s%s", self.settings.robot, previous or "start", state,
+                f" [{failure}]" if failure else "", f": {detail}" if detail else "")
+        if state == OBSERVE:
+            self.saw_frame = False
+        elif state == APPROACH:
+            self._begin_approach(now)
+        elif state == ACT:
+            self._begin_act(now)
+        elif state == RETURN:
+            self.motion = GoToPose(Pose2D(0.0, 0.0, 0.0), self.settings.limits)
+            if self.pose is not None:
+                self._drive(self.pose, now)  # at home already: arrive at once
+        elif state in (DONE, FAILED):
+            self.motion = None
+
+    def _next(self, now: float) -> None:
+        """After a return or an observation: the next interaction, a wait, or the end."""
+        self.failure_count = 0
+        kind = self.role.kind
+        if self.turns is not None and self.turns.ended:
+            self._enter(DONE, now, detail="session ended")
+            return
+        if kind == "learner" and self.turns is not None and self.awaiting is not None:
+            self._enter(OBSERVE_PARTNER, now, detail=f"waiting for {self.settings.partner}'s record {self.awaiting}")
+            self._try_observe(now)
+            return
+        if self.completed >= self.settings.budget:
+            if kind == "learner" and self.turns is not None and self.turns.mine:
+                self._out.append(TurnOut(self.turns.hand_over(self.sequence, now, end=True)))
+                self._checkpoint()
+            self._enter(DONE, now, detail=f"{self.completed} interactions done, {self.skipped} skipped")
+            return
+        if self.turns is not None and not self.turns.mine:
+            waiting = OBSERVE_PARTNER if kind == "learner" else WAIT_TURN
+            self._enter(waiting, now, detail=f"{self.settings.partner}'s turn")
+            return
+        self._enter(OBSERVE, now)
+
+    def _observe(self, frame: BlobFrame, now: float) -> None:
+        self.saw_frame = True
+        if not frame.blobs:
+            return  # keep looking until the timeout: a dark or empty frame is not an answer yet
+        if self.attempt is None:
+            choice = self.role.choose()
+            self._check_choice(choice)
+            self.attempt = Attempt(choice)
+        place = self.playground.place(self.attempt.choice.object_id)
+        seen = {(b.colour, b.size_class) for b in frame.blobs}
+        if (place.features["colour"], place.features["size"]) not in seen:
+            return  # maybe the next frame; the timeout names the failure
+        self._enter(APPROACH, now)
+
+    def _check_choice(self, choice: Choice) -> None:
+        self.playground.place(choice.object_id)
+        if choice.action_type not in ("poke", "grasp"):
+            raise BehaviourError(f"{self.role.label} chose action type {choice.action_type!r}; use poke or grasp")
+        if choice.parameters.get("distance") not in self.settings.distances:
+            raise BehaviourError(
+                f"{self.role.label} chose distance {choice.parameters.get('distance')!r}; nominal "
+                f"distances are known for {', '.join(self.settings.distances)}"
+            )
+
+    def _begin_approach(self, now: float) -> None:
+        attempt = self.attempt
+        assert attempt is not None
+        place = self.playground.place(attempt.choice.object_id)
+        nominal = self.settings.distances[attempt.choice.distance]
+        goal = self.settings.standoff.pose(self.home, (place.x, place.y), nominal)
+        attempt.phase, attempt.steps = "navigate", 0
+        self.motion = GoToPose(goal, self.settings.limits)
+        if self.pose is not None:
+            self._drive(self.pose, now)
+
+    def _measure(self, now: float) -> None:
+        assert self.attempt is not None
+        self.attempt.phase = "measure"
+        self.attempt.stopped_at = now
+
+    def _adjust(self, frame: BlobFrame, now: float) -> None:
+        attempt = self.attempt
+        assert attempt is not None and self.pose is not None
+        adjustment = self.settings.adjustment
+        blob = target_blob(frame)
+        if blob is None or abs(blob.bearing) > adjustment.max_bearing:
+            return  # nothing in front in this frame; the approach timeout names the failure
+        place = self.playground.place(attempt.choice.object_id)
+        want = (place.features["colour"], place.features["size"])
+        if (blob.colour, blob.size_class) != want:
+            self._fail(OBJECT_MISMATCH, f"in front of {place.id} the camera sees a "
+                       f"{blob.size_class or 'unclassified'} {blob.colour} blob, not a {want[1]} {want[0]} one", now)
+            return
+        nominal = self.settings.distances[attempt.choice.distance]
+        error = blob.distance - nominal
+        if abs(error) <= adjustment.tolerance:
+            attempt.context = {"colour": blob.colour, "size": blob.size_class}
+            for name, value in place.features.items():
+                attempt.context.setdefault(name, value)  # shape: the layout's (no shape detector)
+            self._enter(ACT, now, detail=f"at {blob.distance:.3f} m from {place.id} "
+                        f"({attempt.choice.distance} = {nominal:.2f} m)")
+            return
+        attempt.steps += 1
+        if attempt.steps > adjustment.max_steps:
+            self._fail(DISTANCE_UNREACHED, f"{blob.distance:.3f} m from {place.id} after "
+                       f"{adjustment.max_steps} adjustments; wanted {nominal:.2f} +- {adjustment.tolerance} m", now)
+            return
+        attempt.phase = "nudge"
+        self.motion = GoToPose(adjustment.nudge(self.pose, error), self.settings.limits, final_yaw=False)
+        self._drive(self.pose, now)
+
+    def _begin_act(self, now: float) -> None:
+        attempt = self.attempt
+        assert attempt is not None
+        attempt.action_id = self.next_action_id
+        self.next_action_id += 1
+        attempt.action_started = now
+        attempt.arm_started, attempt.arm_done_at = False, None
+        choice = attempt.choice
+        self._out.append(ArmCommand(attempt.action_id, choice.action_type, choice.primitive_parameter))
+
+    def _decide_outcome(self, now: float) -> None:
+        attempt = self.attempt
+        assert attempt is not None
+        start = attempt.action_started
+        end = start + self.settings.outcome_window
+        if now < end + self.settings.outcome_grace:
+            return
+        heard = [e for e in self.sounds if start <= e.onset <= end]
+        levels = [e.level for e in heard if math.isfinite(e.level)]
+        choice = attempt.choice
+        self.sequence += 1
+        self.completed += 1
+        record: dict[str, Any] = {
+            "robot": self.settings.robot,
+            "sequence": self.sequence,
+            "object_id": choice.object_id,
+            "context": dict(attempt.context),
+            "action_type": choice.action_type,
+            "parameters": dict(choice.parameters),
+            "sound": bool(heard),
+            "sound_level": max(levels) if levels else None,
+            "strategy": self.role.label,
+            "demonstration": choice.demonstration,
+            "stamp": now,
+        }
+        self.unacked[self.sequence] = record
+        self.pending_update = record
+        self.attempt = None
+        self.consecutive_skips = 0
+        self._checkpoint()  # durable before anyone hears of it
+        self._out.append(InteractionOut(dict(record)))
+        self._enter(RETURN, now, detail=f"interaction {self.sequence}: {choice.object_id} "
+                    f"{choice.action_string()} -> {'sound' if heard else 'no sound'}")
+
+    def _after_return(self, now: float) -> None:
+        if self.pending_update is None:
+            self._next(now)
+            return
+        record = self.pending_update
+        self._enter(UPDATE, now)
+        saliencies = self.role.after_own(record)
+        self.pending_update = None
+        handed: Turn | None = None
+        if self.turns is not None and self.turns.mine:
+            handed = self.turns.hand_over(record["sequence"], now)
+        self._checkpoint()
+        if saliencies is not None:
+            self._out.append(self._saliency_report(saliencies, "self"))
+        if handed is not None:
+            self.turn_taken_at = None
+            self._out.append(TurnOut(handed))
+        self._next(now)
+
+    def _try_observe(self, now: float) -> None:
+        if self.turns is None or not self.turns.mine:
+            return
+        if self.awaiting is None:
+            self._next(now)
+            return
+        record = self.partner_records.get(self.awaiting)
+        if record is None:
+            return
+        saliencies = self.role.after_partner(record)
+        self.last_partner_sequence = self.awaiting
+        self.awaiting = None
+        for sequence in [s for s in self.partner_records if s <= self.last_partner_sequence]:
+            del self.partner_records[sequence]
+        self._checkpoint()
+        if saliencies is not None:
+            self._out.append(self._saliency_report(saliencies, "partner"))
+        self._enter(UPDATE, now, detail=f"from {record['robot']}'s interaction {record['sequence']}: "
+                    f"{record['object_id']} {record['action_type']} -> {'sound' if record['sound'] else 'no sound'}")
+        self._next(now)
+
+    def _saliency_report(self, saliencies: Saliencies, source: str) -> SaliencyReport:
+        objects, actions = saliencies
+        return SaliencyReport(self.completed, source, tuple(objects), tuple(actions))
+
+    # ---- failures ------------------------------------------------------------------------
+    def _check_timeout(self, now: float) -> None:
+        t = self.settings.timeouts
+        waited = now - self.entered
+        state = self.state
+        if state == OBSERVE and waited > t.observe:
+            if not self.saw_frame:
+                detail = f"no BlobArray arrived within {t.observe:g} s: is the blob detector running?"
+            elif self.attempt is None:
+                detail = f"every frame for {t.observe:g} s was empty"
+            else:
+                place = self.playground.place(self.attempt.choice.object_id)
+                detail = (f"no {place.features['size']} {place.features['colour']} blob ({place.id}) "
+                          f"in view for {t.observe:g} s")
+            self._fail(OBJECT_NOT_SEEN, detail, now)
+        elif state == APPROACH and self.attempt is not None and self.attempt.phase == "measure" \
+                and now - self.attempt.stopped_at > t.observe:
+            self._fail(OBJECT_NOT_SEEN, f"no blob in front (within {self.settings.adjustment.max_bearing:g} rad "
+                       f"of the axis) for {t.observe:g} s after reaching {self.attempt.choice.object_id}", now)
+        elif state == APPROACH and waited > t.approach:
+            attempt = self.attempt
+            where = "no odometry" if self.pose is None else f"at ({self.pose.x:.2f}, {self.pose.y:.2f})"
+            self._fail(NAVIGATION_TIMEOUT, f"approach to {attempt.choice.object_id if attempt else '?'} "
+                       f"took over {t.approach:g} s ({where})", now)
+        elif state == ACT and waited > t.act:
+            assert self.attempt is not None
+            said = "it started but never finished" if self.attempt.arm_started else "no ArmStatus at all"
+            self._fail(ARM_NO_ANSWER, f"ArmAction {self.attempt.action_id} ({self.attempt.choice.action_string()}): "
+                       f"{said} within {t.act:g} s", now)
+        elif state == RETURN and waited > t.return_home:
+            where = "no odometry" if self.pose is None else f"at ({self.pose.x:.2f}, {self.pose.y:.2f})"
+            self._fail(NAVIGATION_TIMEOUT, f"return home took over {t.return_home:g} s ({where})", now)
+        elif state in (OBSERVE_PARTNER, WAIT_TURN):
+            if self.turns is not None and self.turns.mine and self.awaiting is not None:
+                since = self.turn_taken_at if self.turn_taken_at is not None else self.entered
+                if now - since > t.observation:
+                    self._fail(OBSERVATION_MISSING, f"{self.settings.partner} handed the turn back but its "
+                               f"interaction {self.awaiting} did not arrive within {t.observation:g} s", now)
+            elif waited > t.partner:
+                self._fail(PARTNER_SILENT, f"no turn from {self.settings.partner} for {t.partner:g} s "
+                           f"(still resending turn {self.turns.number if self.turns else 0})", now)
+
+    def _fail(self, failure: str, detail: str, now: float) -> None:
+        """Report a named failure and recover by the bounded retry/skip/abort policy."""
+        s = self.settings
+        self._out.append(Velocity(0.0, 0.0))
+        self.motion = None
+        state = self.state
+        if failure == OBSERVATION_MISSING:
+            # The turn is ours; go on without that one observation rather than stall the session.
+            self.awaiting = None
+            self._checkpoint()
+            self._enter(UPDATE, now, failure=failure, detail=detail + "; continuing without it")
+            self._next(now)
+            return
+        if state in (RETURN, OBSERVE_PARTNER, WAIT_TURN):
+            self.failure_count += 1
+            if self.failure_count > s.max_retries:
+                self._abort(failure, f"{detail}; gave up after {s.max_retries} retries", now)
+                return
+            self._enter(state, now, failure=failure,
+                        detail=f"{detail}; retry {self.failure_count}/{s.max_retries}")
+            return
+        attempt = self.attempt
+        if attempt is not None:
+            attempt.failures += 1
+            if attempt.failures <= s.max_retries:
+                attempt.phase = ""
+                self._enter(RETURN, now, failure=failure,
+                            detail=f"{detail}; retry {attempt.failures}/{s.max_retries} of the same interaction")
+                return
+        self.skipped += 1
+        self.consecutive_skips += 1
+        self.attempt = None
+        if self.consecutive_skips > s.max_skips:
+            self._abort(failure, f"{detail}; {self.consecutive_skips} interactions skipped in a row", now)
+            return
+        self._enter(RETURN, now, failure=failure,
+                    detail=f"{detail}; interaction skipped, not counted ({self.skipped} skipped so far)")
+
+    def _abort(self, failure: str, detail: str, now: float) -> None:
+        log.error("%s: session aborted: %s: %s", self.settings.robot, failure, detail)
+        self._enter(FAILED, now, failure=failure, detail=detail)
+
+    # ---- persistence ---------------------------------------------------------------------
+    def session(self) -> dict[str, Any]:
+        """The durable state of the session (persistence.py writes it)."""
+        return {
+            "robot": self.settings.robot, "role": self.role.kind, "label": self.role.label,
+            "budget": self.settings.budget, "sequence": self.sequence, "completed": self.completed,
+            "skipped": self.skipped, "unacked": [self.unacked[k] for k in sorted(self.unacked)],
+            "pending_update": self.pending_update, "last_partner_sequence": self.last_partner_sequence,
+            "awaiting": self.awaiting, "next_action_id": self.next_action_id,
+            "turn": self.turns.state() if self.turns is not None else None,
+            "role_state": self.role.state(),
+        }
+
+    def _checkpoint(self) -> None:
+        if self.store is not None:
+            self.store.save(self.session())
+
+    def _restore(self, saved: Mapping[str, Any]) -> None:
+        where = self.store.path if self.store is not None else "session"
+        for key, mine in (("robot", self.settings.robot), ("role", self.role.kind), ("label", self.role.label)):
+            if saved.get(key) != mine:
+                raise BehaviourError(
+                    f"session file {where} is of {key} {saved.get(key)!r}, not {mine!r}: remove it to start "
+                    "a new session, or point 'state_file' elsewhere"
+                )
+        try:
+            self.sequence = int(saved["sequence"])
+            self.completed = int(saved["completed"])
+            self.skipped = int(saved["skipped"])
+            self.unacked = {int(r["sequence"]): dict(r) for r in saved["unacked"]}
+            self.pending_update = saved["pending_update"]
+            self.last_partner_sequence = int(saved["last_partner_sequence"])
+            self.awaiting = saved["awaiting"]
+            self.next_action_id = int(saved["next_action_id"])
+            if self.turns is not None and saved["turn"] is not None:
+                self.turns.restore(saved["turn"])
+            self.role.restore(saved["role_state"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise BehaviourError(f"session file {where} lacks or mangles {exc}; remove it to start anew") from exc
+
+    # ---- plumbing ------------------------------------------------------------------------
+    def _flush(self) -> list[Output]:
+        out, self._out = self._out, []
+        return out
