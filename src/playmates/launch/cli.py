@@ -1,0 +1,136 @@
+"""``playmates launch GRAPH [name:=value ...]``: start a graph, each entry in its own process."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shlex
+import sys
+
+from playmates.launch.graph import Graph, NodeSpec, find_graph, load_graph, read_graph
+from playmates.launch.supervisor import LOCAL_CYCLONEDDS, Supervisor
+
+EPILOG = """\
+examples:
+  playmates launch robot robot:=jimmy          a named graph (ros_ws/src/playmates_ros/graphs/robot.yaml)
+  playmates launch my_graph.yaml --local       a file; DDS on loopback only
+  playmates launch robot --show-args           the graph's arguments and defaults
+  playmates launch robot --dry-run             print the command lines, start nothing
+
+Ctrl-C stops every process (SIGINT, then SIGTERM, then SIGKILL after the timeouts; press it again
+to skip to the next signal). The exit status is 1 if a required process failed, else 0.
+The format of graph files is in docs/launch.md.
+"""
+
+
+class _IntermixedParser(argparse.ArgumentParser):
+    """A parser that accepts options between positionals (``GRAPH --local a:=1 b:=2``).
+
+    argparse's subparsers always call ``parse_known_args``, which stops filling a ``nargs='*'``
+    positional at the first option; the intermixed variant does not.
+    """
+
+    _intermixing = False
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        if self._intermixing:
+            return super().parse_known_args(args, namespace)
+        self._intermixing = True
+        try:
+            return self.parse_known_intermixed_args(args, namespace)
+        finally:
+            self._intermixing = False
+
+
+def intermixed(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
+    """Let ``parser`` (made by ``add_parser``) take options between its positionals."""
+    parser.__class__ = _IntermixedParser
+    return parser
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``launch`` subcommand."""
+    parser = intermixed(subparsers.add_parser(
+        "launch",
+        help="start a graph of nodes, each in its own process",
+        description="Start the nodes and processes of a graph description (YAML), each in its own "
+        "process, with output prefixed by node name, like ros2 launch.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    ))
+    parser.add_argument("graph", help="a graph file, or the name of one in ros_ws/src/playmates_ros/graphs/")
+    parser.add_argument("assignments", nargs="*", metavar="name:=value", help="graph arguments")
+    parser.add_argument(
+        "--local",
+        action="store_true",
+        help=f"set CYCLONEDDS_URI to a loopback-only configuration ({LOCAL_CYCLONEDDS.name}); "
+        "otherwise the environment's DDS settings are inherited",
+    )
+    parser.add_argument("--domain-id", type=int, metavar="N", help="set ROS_DOMAIN_ID for every process")
+    parser.add_argument("-s", "--show-args", action="store_true", help="list the graph's arguments and exit")
+    parser.add_argument("--dry-run", action="store_true", help="print each process's command line and exit")
+    parser.add_argument(
+        "--sigterm-timeout", type=float, default=5.0, metavar="S", help="seconds from SIGINT to SIGTERM (default 5)"
+    )
+    parser.add_argument(
+        "--sigkill-timeout", type=float, default=5.0, metavar="S", help="seconds from SIGTERM to SIGKILL (default 5)"
+    )
+    parser.set_defaults(func=main)
+
+
+def show_args(path: str) -> str:
+    """The graph's arguments as ``ros2 launch --show-args`` prints them."""
+    desc = read_graph(path)
+    if not desc.arguments:
+        return f"{desc.path}: no arguments\n"
+    lines = [f"Arguments of {desc.name} ({desc.path}) (pass arguments as '<name>:=<value>'):", ""]
+    for spec in desc.arguments.values():
+        lines.append(f"    '{spec.name}':")
+        lines.append(f"        {spec.description or 'no description given'}")
+        if spec.choices:
+            lines.append(f"        Valid choices are: {', '.join(spec.choices)}")
+        lines.append(f"        (default: {spec.default!r})" if spec.default is not None else "        (required)")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def environment(local: bool, domain_id: int | None) -> dict[str, str]:
+    """The environment the processes inherit."""
+    env = dict(os.environ)
+    if local:
+        env["CYCLONEDDS_URI"] = LOCAL_CYCLONEDDS.as_uri()
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    return env
+
+
+def dry_run(graph: Graph, supervisor: Supervisor) -> str:
+    """One line per process: label, then the command line."""
+    lines = [f"# {graph.name}: {graph.path} with {' '.join(f'{k}:={v}' for k, v in graph.arguments.items())}"]
+    for proc in supervisor.processes:
+        kind = "node" if isinstance(proc.spec, NodeSpec) else "process"
+        flags = [] if proc.spec.required else ["required: false"]
+        if proc.spec.respawn:
+            flags.append("respawn")
+        suffix = f"  # {', '.join(flags)}" if flags else ""
+        lines.append(f"[{proc.label}] ({kind}) {shlex.join(proc.argv)}{suffix}")
+    return "\n".join(lines) + "\n"
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run ``playmates launch``."""
+    path = find_graph(args.graph)
+    if args.show_args:
+        sys.stdout.write(show_args(str(path)))
+        return 0
+    graph = load_graph(path, args.assignments)
+    supervisor = Supervisor(
+        graph.entries,
+        env=environment(args.local, args.domain_id),
+        sigterm_timeout=args.sigterm_timeout,
+        sigkill_timeout=args.sigkill_timeout,
+    )
+    if args.dry_run:
+        sys.stdout.write(dry_run(graph, supervisor))
+        return 0
+    return supervisor.run()

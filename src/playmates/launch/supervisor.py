@@ -1,0 +1,336 @@
+"""The pure-pip launcher: one process per entry, output prefixed, deaths reported, clean stops.
+
+``ros2 launch`` is not installable from PyPI (the ``launch`` package there is an unrelated
+project), so this is a small supervisor in the same spirit: every line a process prints is
+prefixed with its label (``[jimmy/blob_detector] ...``), launcher messages look like launch's
+(``[INFO] [jimmy/blob_detector]: process started with pid [1234]``), and stopping is
+SIGINT -> wait -> SIGTERM -> wait -> SIGKILL, to each process's whole process group.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import os
+import shlex
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import util as importlib_util
+from pathlib import Path
+from queue import Empty, Queue
+from typing import TextIO
+
+from playmates.launch.errors import LaunchError
+from playmates.launch.graph import Entry, NodeSpec, ProcessSpec
+
+#: Cyclone DDS configuration for ``--local``: loopback only, no multicast.
+LOCAL_CYCLONEDDS = Path(__file__).with_name("cyclonedds-local.xml")
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _pdeathsig_setter():
+    """A preexec function that asks Linux to SIGTERM the child if the launcher dies.
+
+    Children run in their own process groups (so that the launcher alone decides how they stop),
+    which means a SIGKILLed launcher would otherwise leave them running.
+    """
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        prctl = libc.prctl
+    except (OSError, AttributeError):
+        return None
+
+    def preexec() -> None:
+        prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+
+    return preexec
+
+
+def describe_exit(returncode: int) -> str:
+    """``exit code 3`` or ``killed by SIGSEGV``."""
+    if returncode < 0:
+        try:
+            return f"killed by {signal.Signals(-returncode).name}"
+        except ValueError:
+            return f"killed by signal {-returncode}"
+    return f"exit code {returncode}"
+
+
+@dataclass
+class _Process:
+    spec: Entry
+    argv: list[str]
+    env: dict[str, str]
+    popen: subprocess.Popen[bytes] | None = None
+    tail: deque[str] = field(default_factory=lambda: deque(maxlen=10))
+    threads: list[threading.Thread] = field(default_factory=list)
+    restarts: int = 0
+    respawn_at: float | None = None
+    returncode: int | None = None
+    signalled: int | None = None
+
+    @property
+    def label(self) -> str:
+        return self.spec.label
+
+    @property
+    def alive(self) -> bool:
+        return self.popen is not None and self.returncode is None
+
+
+class Supervisor:
+    """Starts entries as processes and keeps them until one required entry ends or a signal."""
+
+    def __init__(
+        self,
+        entries: Sequence[Entry],
+        *,
+        env: Mapping[str, str] | None = None,
+        python: str = sys.executable,
+        sigterm_timeout: float = 5.0,
+        sigkill_timeout: float = 5.0,
+        out: TextIO | None = None,
+        err: TextIO | None = None,
+        tail_lines: int = 10,
+    ) -> None:
+        if not entries:
+            raise LaunchError("nothing to launch: the graph has no entries")
+        self.python = python
+        self.sigterm_timeout = sigterm_timeout
+        self.sigkill_timeout = sigkill_timeout
+        self.out = out or sys.stdout
+        self.err = err or sys.stderr
+        base = dict(os.environ if env is None else env)
+        self.processes = [self._prepare(e, base, tail_lines) for e in entries]
+        self._events: Queue[tuple[_Process, int]] = Queue()
+        self._lock = threading.Lock()
+        self._signals: list[int] = []
+        self._stopping: str | None = None
+        self._stage = 0  # 0 running, 1 SIGINT sent, 2 SIGTERM sent, 3 SIGKILL sent
+        self._stage_since = 0.0
+        self.failed: list[str] = []
+
+    # -- preparation
+
+    def _prepare(self, spec: Entry, base: dict[str, str], tail_lines: int) -> _Process:
+        if isinstance(spec, NodeSpec):
+            argv = spec.command(self.python)
+        else:
+            argv = list(spec.command)
+            if argv[0] in ("python", "python3"):
+                # The launcher's own interpreter, so a venv's packages are there too.
+                argv[0] = self.python
+            elif argv[0] == "playmates" and shutil.which("playmates") is None:
+                argv[:1] = [self.python, "-m", "playmates.cli"]
+        env = {**base, **spec.env, "PYTHONUNBUFFERED": "1"}
+        return _Process(spec, argv, env, tail=deque(maxlen=tail_lines))
+
+    def check(self) -> None:
+        """Raise LaunchError naming every entry that cannot start (missing module or program)."""
+        problems = []
+        for proc in self.processes:
+            spec = proc.spec
+            if isinstance(spec, NodeSpec):
+                module = proc.argv[2]
+                try:
+                    found = importlib_util.find_spec(module) is not None
+                except (ImportError, ValueError):
+                    found = False
+                if not found:
+                    problems.append(
+                        f"{spec.where or spec.label}: no module {module!r} for executable {spec.executable!r} "
+                        f"(expected {module.replace('.', '/')}.py importable by {self.python})"
+                    )
+            elif isinstance(spec, ProcessSpec):
+                program = proc.argv[0]
+                if shutil.which(program, path=proc.env.get("PATH")) is None and not Path(program).is_file():
+                    problems.append(f"{spec.where or spec.label}: program {program!r} not found on PATH")
+            if isinstance(spec, ProcessSpec) and spec.cwd is not None and not spec.cwd.is_dir():
+                problems.append(f"{spec.where or spec.label}: cwd {spec.cwd} is not a directory")
+        if problems:
+            raise LaunchError("cannot start the graph:\n  " + "\n  ".join(problems))
+
+    # -- output
+
+    def _say(self, level: str, label: str, message: str) -> None:
+        self._write(self.err, f"[{level}] [{label}]: {message}\n")
+
+    def _write(self, stream: TextIO, text: str) -> None:
+        with self._lock:
+            try:
+                stream.write(text)
+                stream.flush()
+            except (BrokenPipeError, ValueError):
+                pass
+
+    def _pump(self, proc: _Process, pipe, stream: TextIO) -> None:
+        prefix = f"[{proc.label}] "
+        for raw in iter(pipe.readline, b""):
+            line = raw.decode("utf-8", errors="replace").rstrip("\r\n")
+            proc.tail.append(line)
+            self._write(stream, prefix + line + "\n")
+        pipe.close()
+
+    def _wait(self, proc: _Process, popen: subprocess.Popen[bytes]) -> None:
+        returncode = popen.wait()
+        for thread in proc.threads:
+            thread.join(timeout=2.0)  # the last lines belong before the death report
+        self._events.put((proc, returncode))
+
+    # -- processes
+
+    def _start(self, proc: _Process) -> None:
+        try:
+            popen = subprocess.Popen(
+                proc.argv,
+                env=proc.env,
+                cwd=str(proc.spec.cwd) if isinstance(proc.spec, ProcessSpec) and proc.spec.cwd else None,
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                process_group=0,
+                preexec_fn=_pdeathsig_setter(),
+            )
+        except OSError as exc:
+            raise LaunchError(f"{proc.label}: cannot start {shlex.join(proc.argv)}: {exc}") from None
+        proc.popen = popen
+        proc.returncode = None
+        proc.signalled = None
+        proc.threads = [
+            threading.Thread(target=self._pump, args=(proc, popen.stdout, self.out), daemon=True),
+            threading.Thread(target=self._pump, args=(proc, popen.stderr, self.err), daemon=True),
+        ]
+        for thread in proc.threads:
+            thread.start()
+        threading.Thread(target=self._wait, args=(proc, popen), daemon=True).start()
+        self._say("INFO", proc.label, f"process started with pid [{popen.pid}]")
+
+    def _signal(self, proc: _Process, signum: int) -> None:
+        if not proc.alive:
+            return
+        assert proc.popen is not None
+        proc.signalled = signum
+        try:
+            os.killpg(proc.popen.pid, signum)
+        except ProcessLookupError:
+            pass
+        except PermissionError:
+            proc.popen.send_signal(signum)
+
+    def _on_exit(self, proc: _Process, returncode: int) -> None:
+        proc.returncode = returncode
+        pid = proc.popen.pid if proc.popen else "?"
+        spec = proc.spec
+        if self._stopping is not None:
+            if proc.signalled == signal.SIGKILL:
+                self._say("WARNING", proc.label, f"process killed with SIGKILL [pid {pid}]")
+            else:
+                self._say("INFO", proc.label, f"process has finished [pid {pid}, {describe_exit(returncode)}]")
+            return
+        if returncode == 0:
+            self._say("INFO", proc.label, f"process has finished cleanly [pid {pid}]")
+        else:
+            self._say(
+                "ERROR",
+                proc.label,
+                f"process has died [pid {pid}, {describe_exit(returncode)}, cmd '{shlex.join(proc.argv)}']",
+            )
+            if proc.tail:
+                self._say("ERROR", proc.label, "last lines:\n" + "\n".join(f"    {line}" for line in proc.tail))
+        if spec.respawn and (spec.respawn_max_retries < 0 or proc.restarts < spec.respawn_max_retries):
+            proc.respawn_at = time.monotonic() + spec.respawn_delay
+            self._say("INFO", proc.label, f"respawning in {spec.respawn_delay:g} s")
+        elif spec.required:
+            if returncode != 0:
+                self.failed.append(proc.label)
+            self._begin_stop(f"required process {proc.label} exited ({describe_exit(returncode)})")
+
+    def _begin_stop(self, reason: str) -> None:
+        if self._stopping is None:
+            self._stopping = reason
+            alive = [p for p in self.processes if p.alive]
+            for proc in self.processes:
+                proc.respawn_at = None
+            if alive:
+                self._say("INFO", "launch", f"{reason}: stopping {len(alive)} process(es) with SIGINT")
+        self._escalate(1)
+
+    def _escalate(self, stage: int) -> None:
+        if stage <= self._stage:
+            return
+        self._stage = min(stage, 3)
+        self._stage_since = time.monotonic()
+        signum = {1: signal.SIGINT, 2: signal.SIGTERM, 3: signal.SIGKILL}[self._stage]
+        for proc in self.processes:
+            if proc.alive:
+                if self._stage > 1:
+                    self._say("WARNING", proc.label, f"still running; sending {signum.name}")
+                self._signal(proc, signum)
+
+    def _handle_signal(self, signum: int, _frame: object) -> None:
+        self._signals.append(signum)
+
+    # -- main loop
+
+    def run(self) -> int:
+        """Start everything and supervise; return 0, or 1 if a required process failed."""
+        self.check()
+        installed: dict[int, object] = {}
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                installed[signum] = signal.signal(signum, self._handle_signal)
+        try:
+            for proc in self.processes:
+                self._start(proc)
+            self._loop()
+        finally:
+            for signum, handler in installed.items():
+                signal.signal(signum, handler)  # type: ignore[arg-type]
+            for proc in self.processes:  # only reached this way if the loop itself failed
+                if proc.alive:
+                    self._signal(proc, signal.SIGKILL)
+        if self.failed:
+            self._say("ERROR", "launch", f"failed: {', '.join(self.failed)}")
+            return 1
+        return 0
+
+    def _loop(self) -> None:
+        while True:
+            while self._signals:
+                signum = self._signals.pop(0)
+                if self._stopping is None:
+                    name = "Ctrl-C" if signum == signal.SIGINT else signal.Signals(signum).name
+                    self._begin_stop(f"{name} received")
+                else:
+                    # A second Ctrl-C means "faster": go to the next signal now.
+                    self._escalate(self._stage + 1)
+            try:
+                proc, returncode = self._events.get(timeout=0.05)
+            except Empty:
+                pass
+            else:
+                self._on_exit(proc, returncode)
+            now = time.monotonic()
+            if self._stopping is None:
+                for proc in self.processes:
+                    if proc.respawn_at is not None and now >= proc.respawn_at:
+                        proc.respawn_at = None
+                        proc.restarts += 1
+                        self._start(proc)
+            elif self._stage == 1 and now - self._stage_since > self.sigterm_timeout:
+                self._escalate(2)
+            elif self._stage == 2 and now - self._stage_since > self.sigkill_timeout:
+                self._escalate(3)
+            pending = any(p.respawn_at is not None for p in self.processes)
+            if not pending and not any(p.alive for p in self.processes) and self._events.empty():
+                return

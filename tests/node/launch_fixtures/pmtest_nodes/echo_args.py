@@ -1,0 +1,20 @@
+"""Prints its command line as JSON, then waits for SIGINT: shows what the launcher passed."""
+
+import json
+import signal
+import sys
+import time
+
+import os
+
+print("ARGV " + json.dumps(sys.argv[1:]), flush=True)
+print("ENV CYCLONEDDS_URI=" + os.environ.get("CYCLONEDDS_URI", ""), flush=True)
+print("ENV ROS_DOMAIN_ID=" + os.environ.get("ROS_DOMAIN_ID", ""), flush=True)
+print("ENV PM_EXTRA=" + os.environ.get("PM_EXTRA", ""), flush=True)
+try:
+    while True:
+        time.sleep(0.05)
+except KeyboardInterrupt:
+    print("stopping on SIGINT", flush=True)
+signal.signal(signal.SIGINT, signal.SIG_DFL)
+sys.exit(0)
