@@ -1,0 +1,180 @@
+"""The simulated-hardware bridge process: one node that is both robots' hardware, plus /clock.
+
+The node ``sim`` publishes, with sim-time stamps, per robot ``/<robot>/camera/image_raw``
+(sensor_msgs/Image, bgr8, at the camera's frame rate in sim time) and ``/<robot>/audio``
+(playmates_msgs/AudioChunk), and ``/clock`` and the ground truth of
+playmates_sim.ground_truth. The servos are not topics: each robot's dynamixel node opens the
+robot's pty (the link ``<link_dir>/<robot>/ttyDXL``) as its serial port.
+
+The physics loop runs in the main thread at the real-time factor (parameter
+``real_time_factor``, changeable while running; 0 = as fast as possible); the node spins in a
+background thread for parameter changes.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+from playmates_ros.ros import Node, QoSProfile, get_message, qos_profile_sensor_data, rclpy
+from playmates_ros.ros import DurabilityPolicy, ReliabilityPolicy
+from playmates_sim import SimError
+from playmates_sim import ground_truth as gt
+from playmates_sim.clock import RateMeter
+from playmates_sim.faults import FaultSchedule
+from playmates_sim.simulation import Simulation, SimOptions, StepOutput
+
+log = logging.getLogger("playmates_sim")
+
+AUDIO_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+OUTCOMES_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+POSE_PERIOD_NS = 100_000_000
+
+
+class SimBridgeNode(Node):
+    """Publishes what a Simulation produces."""
+
+    def __init__(self, sim: Simulation) -> None:
+        super().__init__("sim")
+        self.sim = sim
+        o = sim.options
+        self.declare_parameter("setting", sim.setting.name)
+        self.declare_parameter("real_time_factor", float(o.rtf))
+        self.declare_parameter("lighting", float(o.lighting))
+        self.add_on_set_parameters_callback(self._on_parameters)
+        self.Image = get_message("sensor_msgs/msg/Image")
+        self.Audio = get_message("playmates_msgs/msg/AudioChunk")
+        self.Clock = get_message("rosgraph_msgs/msg/Clock")
+        self.String = get_message("std_msgs/msg/String")
+        self.clock_pub = self.create_publisher(self.Clock, "/clock", CLOCK_QOS)
+        self.image_pubs = {r: self.create_publisher(self.Image, f"/{r}/camera/image_raw", qos_profile_sensor_data)
+                           for r in sim.cameras}
+        self.audio_pubs = {r: self.create_publisher(self.Audio, f"/{r}/audio", AUDIO_QOS) for r in sim.microphones}
+        self.objects_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthObjects"), gt.OBJECTS_TOPIC, LATCHED)
+        self.outcomes_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthOutcome"), gt.OUTCOMES_TOPIC, OUTCOMES_QOS)
+        self.faults_pub = self.create_publisher(self.String, gt.FAULTS_TOPIC, OUTCOMES_QOS)
+        self.pose_pubs = {r: self.create_publisher(get_message("geometry_msgs/msg/PoseStamped"), gt.pose_topic(r), qos_profile_sensor_data)
+                          for r in sim.world.robots}
+        self._faults_seen = 0
+        self._next_pose_ns = 0
+        self.objects_pub.publish(gt.objects_message(get_message, sim.setting, 0))
+
+    def _on_parameters(self, params):
+        for p in params:
+            if p.name == "real_time_factor":
+                try:
+                    self.sim.clock.set_rtf(float(p.value))
+                except (SimError, TypeError, ValueError) as exc:
+                    return _set_parameters_result(False, str(exc))
+                self.get_logger().info(f"real-time factor now {float(p.value):g}")
+            elif p.name == "lighting":
+                value = float(p.value)
+                if not 0.0 <= value <= 3.0:
+                    return _set_parameters_result(False, "lighting must lie in [0, 3] (1 = the calibration room)")
+                from playmates_sim.render import Lighting
+
+                for cam in self.sim.cameras.values():
+                    cam.lighting = Lighting(level=value, gradient=cam.lighting.gradient)
+            elif p.name == "setting":
+                return _set_parameters_result(False, "the setting is fixed for a run; restart `playmates sim --setting NAME`")
+        return _set_parameters_result(True)
+
+    def publish_step(self, out: StepOutput) -> None:
+        now_ns = self.sim.clock.now_ns
+        if out.clock:
+            msg = self.Clock()
+            gt.stamp(msg.clock, now_ns)
+            self.clock_pub.publish(msg)
+        for robot, frame in out.frames:
+            msg = self.Image()
+            gt.stamp(msg.header.stamp, frame.stamp_ns)
+            msg.header.frame_id = f"{robot}_camera"
+            h, w = frame.image.shape[:2]
+            msg.height, msg.width = h, w
+            msg.encoding = "bgr8"
+            msg.is_bigendian = 0
+            msg.step = w * 3
+            msg.data = frame.image.tobytes()
+            self.image_pubs[robot].publish(msg)
+        for robot, chunk in out.chunks:
+            msg = self.Audio()
+            gt.stamp(msg.header.stamp, chunk.stamp_ns)
+            msg.header.frame_id = f"{robot}_microphone"
+            msg.sample_rate = chunk.sample_rate
+            msg.channels = 1
+            msg.samples = chunk.samples
+            self.audio_pubs[robot].publish(msg)
+        for outcome in out.outcomes:
+            self.outcomes_pub.publish(gt.outcome_message(get_message, outcome))
+        events = self.sim.faults.events
+        while self._faults_seen < len(events):
+            t, what = events[self._faults_seen]
+            self._faults_seen += 1
+            self.faults_pub.publish(self.String(data=f"{t:.3f} {what}"))
+        if now_ns >= self._next_pose_ns:
+            self._next_pose_ns = now_ns + POSE_PERIOD_NS
+            for robot, slot in self.sim.world.robots.items():
+                self.pose_pubs[robot].publish(gt.pose_message(get_message, slot.body, now_ns))
+
+
+def _set_parameters_result(successful: bool, reason: str = ""):
+    try:
+        SetParametersResult = get_message("rcl_interfaces/msg/SetParametersResult")
+    except Exception:  # pragma: no cover - every backend has it
+        return successful
+    return SetParametersResult(successful=successful, reason=reason)
+
+
+
+
+def run(options: SimOptions, faults: FaultSchedule | None = None, duration: float | None = None,
+        announce=print) -> int:
+    """Start the bridge, print where the servo ports are, run until Ctrl-C (or ``duration`` sim s)."""
+    sim = Simulation(options, faults)
+    sim.start()
+    rclpy.init()
+    node = None
+    stop = threading.Event()
+    try:
+        node = SimBridgeNode(sim)
+        for robot, (pty, link) in sim.ports().items():
+            announce(f"{robot}: servo port {link} -> {pty}")
+        announce(f"sim: setting {sim.setting.name}, real-time factor {options.rtf:g}, "
+                 f"robots {', '.join(options.robots)}")
+        spinner = threading.Thread(target=_spin, args=(node, stop), name="sim-spin", daemon=True)
+        spinner.start()
+        meter = RateMeter()
+        report_at = time.perf_counter() + 10.0
+        while not stop.is_set() and rclpy.ok():
+            out = sim.step()
+            node.publish_step(out)
+            sim.clock.pace()
+            if duration is not None and sim.clock.now >= duration:
+                break
+            if time.perf_counter() >= report_at:
+                node.get_logger().info(
+                    f"sim time {sim.clock.now:.1f} s, sustained real-time factor {meter.rtf(sim.clock.now_ns):.2f}"
+                )
+                meter.reset(sim.clock.now_ns)
+                report_at = time.perf_counter() + 10.0
+    except KeyboardInterrupt:
+        pass
+    finally:
+        stop.set()
+        sim.close()
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+def _spin(node: Node, stop: threading.Event) -> None:
+    try:
+        rclpy.spin(node)
+    except Exception as exc:  # the executor stops at shutdown; anything else is worth a line
+        if not stop.is_set():
+            log.warning("sim: node spin ended: %s", exc)

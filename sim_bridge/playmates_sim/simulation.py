@@ -1,0 +1,219 @@
+"""The simulated hardware of both robots as one ROS-free loop: servos, world, cameras, microphones.
+
+``Simulation`` owns, per robot, a virtual servo bus on a pseudo-terminal (with a fixed symlink
+``<link_dir>/<robot>/ttyDXL`` the dynamixel node is given as its ``port``), the robot's body in
+the world, its camera and its microphone; and one sim clock. :meth:`Simulation.step` advances
+one clock step and returns what became due (camera frames, audio blocks, outcomes, and whether
+/clock should be published); the bridge node (playmates_sim.bridge) publishes it, the tests
+and the benchmark can drive it directly.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from playmates_sim import SimError
+from playmates_sim.bodies import RobotModel, load_robot
+from playmates_sim.camera import Frame, VirtualCamera
+from playmates_sim.clock import SimClock
+from playmates_sim.faults import SERVO_KINDS, Fault, FaultSchedule
+from playmates_sim.microphone import Chunk, VirtualMicrophone, audio_settings
+from playmates_sim.settings import Setting, load_setting
+from playmates_sim.world import Outcome, World
+
+log = logging.getLogger("playmates_sim")
+
+DEFAULT_LINK_DIR = Path(os.environ.get("PLAYMATES_SIM_DIR", "/tmp/playmates-sim"))
+
+
+def port_link(robot: str, link_dir: Path | str = DEFAULT_LINK_DIR) -> Path:
+    """Where the bridge puts the symlink to ``robot``'s servo pty (the dynamixel node's port)."""
+    return Path(link_dir) / robot / "ttyDXL"
+
+
+@dataclass
+class StepOutput:
+    frames: list[tuple[str, Frame]] = field(default_factory=list)
+    chunks: list[tuple[str, Chunk]] = field(default_factory=list)
+    outcomes: list[Outcome] = field(default_factory=list)
+    clock: bool = False
+
+
+@dataclass
+class SimOptions:
+    """Everything a run can be configured with (the ``playmates sim`` flags and node parameters)."""
+
+    setting: str = "act50-obj50"
+    robots: tuple[str, ...] = ("jimmy", "jenny")
+    rtf: float = 1.0
+    step: float = 0.005
+    clock_period: float = 0.01
+    link_dir: Path = DEFAULT_LINK_DIR
+    cameras: bool = True
+    camera_width: int = 0  # 0: hw/camera.yaml's resolution
+    camera_height: int = 0
+    fps: float = 0.0  # 0: hw/camera.yaml's frame rate
+    lighting: float = 1.0
+    gradient: float = 0.2
+    image_noise: float = 3.0
+    audio: bool = True
+    sample_rate: int = 0  # 0: hw/audio.yaml's
+    block_size: int = 0
+    noise_dbfs: float = -50.0
+    emulate_timing: bool = True
+    seed: int = 0
+
+
+class Simulation:
+    """Both robots' hardware and the world between them."""
+
+    def __init__(self, options: SimOptions, faults: FaultSchedule | None = None,
+                 setting: Setting | None = None) -> None:
+        self.options = options
+        self.faults = faults or FaultSchedule(seed=options.seed)
+        self.models: dict[str, RobotModel] = {r: load_robot(r) for r in options.robots}
+        first = self.models[options.robots[0]]
+        self.setting = setting or load_setting(options.setting, table=first.table)
+        self.world = World(self.setting)
+        self.clock = SimClock(rtf=options.rtf, step=options.step)
+        self.cameras: dict[str, VirtualCamera] = {}
+        self.microphones: dict[str, VirtualMicrophone] = {}
+        self.buses: dict[str, object] = {}
+        self._next_clock_ns = 0
+        self._clock_period_ns = int(round(options.clock_period * 1e9))
+        self._servo_faults: list[Fault] = [f for f in self.faults.faults if f.kind in SERVO_KINDS]
+        self._started = False
+
+    # -- life cycle --------------------------------------------------------------------------
+
+    def start(self) -> None:
+        """Open the servo ptys (and their links), build cameras and microphones."""
+        from playmates_sim.servos.bus import VirtualBus  # the pty opens here, not at import
+
+        o = self.options
+        audio = audio_settings() if o.audio else {}
+        for i, robot in enumerate(o.robots):
+            link = port_link(robot, o.link_dir)
+            try:
+                link.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise SimError(f"cannot create {link.parent} for the servo port link: {exc.strerror}; pass --link-dir") from exc
+            bus = VirtualBus.for_robot(self.models[robot].description, emulate_timing=o.emulate_timing,
+                                       link=link, seed=o.seed + i)
+            self.buses[robot] = bus
+            self.world.add_robot(self.models[robot], bus)
+            if o.cameras:
+                from playmates.perception.camera import load_camera
+
+                model = load_camera()
+                if o.camera_width and o.camera_height:
+                    model = model.scaled(o.camera_width, o.camera_height)
+                self.cameras[robot] = VirtualCamera(robot, model, o.lighting, o.gradient, o.image_noise,
+                                                    o.fps or None, self.faults, seed=o.seed + 10 + i)
+            if o.audio:
+                self.microphones[robot] = VirtualMicrophone(
+                    robot, o.sample_rate or int(audio.get("sample_rate", 16000)),
+                    o.block_size or int(audio.get("block_size", 512)), o.noise_dbfs,
+                    faults=self.faults, seed=o.seed + 20 + i)
+            log.info("%s: servo bus on %s (link %s)", robot, bus.path, link)
+        self._started = True
+
+    def ports(self) -> dict[str, tuple[str, str]]:
+        """(pty path, link path) per robot."""
+        return {r: (b.path, str(b.link)) for r, b in self.buses.items()}
+
+    def close(self) -> None:
+        for robot, bus in self.buses.items():
+            try:
+                bus.close()
+            finally:
+                link = port_link(robot, self.options.link_dir)
+                if link.is_symlink() and os.readlink(link) == bus.path:
+                    link.unlink()
+        self.buses.clear()
+
+    def __enter__(self) -> Simulation:
+        if not self._started:
+            self.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # -- one step ----------------------------------------------------------------------------
+
+    def step(self) -> StepOutput:
+        """Advance sim time by one step; return what is due now."""
+        out = StepOutput()
+        now_ns = self.clock.advance()
+        t = now_ns / 1e9
+        self._apply_servo_faults(t)
+        out.outcomes = self.world.step(self.clock.step)
+        for outcome in out.outcomes:
+            if outcome.sound:
+                for robot, mic in self.microphones.items():
+                    mic.sound(outcome.t, self.world.distance_to(robot, outcome.x, outcome.y))
+        bodies = {r: s.body for r, s in self.world.robots.items()}
+        for robot, cam in self.cameras.items():
+            if cam.due(now_ns):
+                others = [b for r, b in bodies.items() if r != robot]
+                frame = cam.capture(now_ns, bodies[robot], self.world.objects, others)
+                if frame is not None:
+                    out.frames.append((robot, frame))
+        for robot, mic in self.microphones.items():
+            body = bodies[robot]
+            while mic.due(now_ns):
+                speed = max([abs(v) for v in body.speeds.values()] + [abs(w) for w in body.wheel_speeds] + [0.0])
+                out.chunks.append((robot, mic.block(speed)))
+        if now_ns >= self._next_clock_ns:
+            out.clock = True
+            self._next_clock_ns = now_ns + self._clock_period_ns
+        return out
+
+    def _servo_id(self, fault: Fault) -> int:
+        desc = self.models[fault.robot].description
+        if isinstance(fault.servo, int):
+            return fault.servo
+        try:
+            return desc.joint(str(fault.servo)).id
+        except Exception:
+            try:
+                return desc.wheel(str(fault.servo)).id
+            except Exception:
+                raise SimError(f"fault {fault.describe()}: {fault.robot} has no joint or wheel {fault.servo!r}") from None
+
+    def _apply_servo_faults(self, t: float) -> None:
+        for fault in self._servo_faults:
+            bus = self.buses.get(fault.robot)
+            if bus is None:
+                continue
+            if not fault.started and t >= fault.at:
+                sid = self._servo_id(fault)
+                if fault.kind == "servo_lost_reply":
+                    if fault.duration > 0:
+                        bus.drop_replies(sid, count=0, probability=fault.probability)
+                    else:
+                        bus.drop_replies(sid, count=1)
+                elif fault.kind == "servo_corrupt_checksum":
+                    if fault.duration > 0:
+                        bus.corrupt_replies(sid, count=0, probability=fault.probability)
+                    else:
+                        bus.corrupt_replies(sid, count=1)
+                elif fault.kind == "servo_overload":
+                    bus.block(sid, True)
+                elif fault.kind == "servo_overheat":
+                    bus.overheat(sid, 80.0)
+                self.faults.fire(fault, t, f"servo id {sid}")
+            elif fault.started and not fault.ended and fault.duration > 0 and t >= fault.at + fault.duration:
+                sid = self._servo_id(fault)
+                if fault.kind in ("servo_lost_reply", "servo_corrupt_checksum"):
+                    f = bus.faults.get(sid)
+                    if f is not None:
+                        f.drop_probability = 0.0 if fault.kind == "servo_lost_reply" else f.drop_probability
+                        f.corrupt_probability = 0.0 if fault.kind == "servo_corrupt_checksum" else f.corrupt_probability
+                elif fault.kind == "servo_overload":
+                    bus.block(sid, False)
+        self.faults.expire(t)
