@@ -1,0 +1,188 @@
+"""The ROS graph over DDS discovery: ``ros_discovery_info`` out, node/topic lists in.
+
+What we publish is what rmw_dds_common publishes (ParticipantEntitiesInfo with the participant
+GID and each node's reader/writer GIDs, re-sent on every change), so ``ros2 node list`` on a real
+ROS 2 machine lists our nodes. Topic lists come from DDS's own discovery (DCPSPublication and
+DCPSSubscription), demangled like rmw does (``rt/`` prefix, ``pkg::msg::dds_::Name_``).
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from cyclonedds.builtin import (
+    BuiltinDataReader,
+    BuiltinTopicDcpsParticipant,
+    BuiltinTopicDcpsPublication,
+    BuiltinTopicDcpsSubscription,
+)
+from cyclonedds.core import InstanceState, Policy, Qos, ReadCondition, SampleState, ViewState
+from cyclonedds.domain import DomainParticipant
+
+from playmates.runtime import messages
+from playmates.runtime.dds import RawReader, RawWriter, TopicCache
+from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+DISCOVERY_TOPIC = "ros_discovery_info"
+DISCOVERY_TYPE = "rmw_dds_common/msg/ParticipantEntitiesInfo"
+_ALIVE = SampleState.Any | ViewState.Any | InstanceState.Alive
+
+
+def demangle_topic(dds_name: str) -> str | None:
+    """'rt/jimmy/blobs' -> '/jimmy/blobs'; None for non-ROS topics."""
+    return "/" + dds_name[3:] if dds_name.startswith("rt/") else None
+
+
+def demangle_type(dds_type: str) -> str:
+    """'std_msgs::msg::dds_::String_' -> 'std_msgs/msg/String'."""
+    parts = dds_type.split("::")
+    if len(parts) == 4 and parts[2] == "dds_" and parts[3].endswith("_"):
+        return f"{parts[0]}/{parts[1]}/{parts[3][:-1]}"
+    return dds_type
+
+
+class Graph:
+    """Local node bookkeeping, its announcement, and queries of the remote graph."""
+
+    def __init__(self, participant: DomainParticipant, topics: TopicCache) -> None:
+        self.participant = participant
+        self.gid = participant.guid.bytes
+        self.lock = threading.RLock()
+        self.local: dict[tuple[str, str], dict[str, list[bytes]]] = {}
+        self.remote: dict[bytes, list[tuple[str, str]]] = {}
+        self.remote_gids: dict[tuple[str, str], dict[str, set[bytes]]] = {}
+        profile = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=1,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        self.writer = RawWriter(topics, DISCOVERY_TOPIC, DISCOVERY_TYPE, profile)
+        reader_profile = QoSProfile(
+            history=HistoryPolicy.KEEP_ALL,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        self.reader = RawReader(topics, DISCOVERY_TOPIC, DISCOVERY_TYPE, reader_profile, ignore_local=True)
+        self._builtin: dict[str, BuiltinDataReader] = {}
+        self._conditions: dict[str, ReadCondition] = {}
+        self.PEI = messages.get_message(DISCOVERY_TYPE)
+        self.NEI = messages.get_message("rmw_dds_common/msg/NodeEntitiesInfo")
+        self.Gid = messages.get_message("rmw_dds_common/msg/Gid")
+
+    # ------------------------------------------------------------------ local changes
+    def add_node(self, namespace: str, name: str) -> None:
+        with self.lock:
+            self.local[(namespace, name)] = {"readers": [], "writers": []}
+            self.publish()
+
+    def remove_node(self, namespace: str, name: str) -> None:
+        with self.lock:
+            self.local.pop((namespace, name), None)
+            self.publish()
+
+    def add_endpoint(self, namespace: str, name: str, kind: str, gid: bytes) -> None:
+        with self.lock:
+            entry = self.local.get((namespace, name))
+            if entry is not None:
+                entry[kind].append(gid)
+                self.publish()
+
+    def remove_endpoint(self, namespace: str, name: str, kind: str, gid: bytes) -> None:
+        with self.lock:
+            entry = self.local.get((namespace, name))
+            if entry is not None and gid in entry[kind]:
+                entry[kind].remove(gid)
+                self.publish()
+
+    def publish(self) -> None:
+        def gid(raw: bytes) -> Any:
+            return self.Gid(data=raw)
+
+        infos = [
+            self.NEI(
+                node_namespace=ns,
+                node_name=name,
+                reader_gid_seq=[gid(g) for g in entry["readers"]],
+                writer_gid_seq=[gid(g) for g in entry["writers"]],
+            )
+            for (ns, name), entry in self.local.items()
+        ]
+        msg = self.PEI(gid=gid(self.gid), node_entities_info_seq=infos)
+        self.writer.write(messages.serialize(msg))
+
+    def close(self) -> None:
+        with self.lock:
+            self.local.clear()
+            self._builtin.clear()
+            self._conditions.clear()
+
+    # ------------------------------------------------------------------ queries
+    def _read_builtin(self, which: str) -> list[Any]:
+        topic = {
+            "participant": BuiltinTopicDcpsParticipant,
+            "publication": BuiltinTopicDcpsPublication,
+            "subscription": BuiltinTopicDcpsSubscription,
+        }[which]
+        with self.lock:
+            reader = self._builtin.get(which)
+            if reader is None:
+                reader = BuiltinDataReader(self.participant, topic, qos=Qos(Policy.History.KeepLast(1)))
+                self._builtin[which] = reader
+                self._conditions[which] = ReadCondition(reader, _ALIVE)
+            return list(reader.read(N=100000, condition=self._conditions[which]))
+
+    def _update_remote(self) -> None:
+        for data, _info in self.reader.take(1000):
+            try:
+                msg = messages.deserialize(data, DISCOVERY_TYPE)
+            except Exception:  # noqa: BLE001  (a foreign peer's bad sample must not break queries)
+                continue
+            key = bytes(msg.gid.data)
+            self.remote[key] = [(n.node_namespace, n.node_name) for n in msg.node_entities_info_seq]
+            for n in msg.node_entities_info_seq:
+                self.remote_gids[(n.node_namespace, n.node_name)] = {
+                    "publication": {bytes(g.data) for g in n.writer_gid_seq},
+                    "subscription": {bytes(g.data) for g in n.reader_gid_seq},
+                }
+        alive = {p.key.bytes for p in self._read_builtin("participant")}
+        for key in list(self.remote):
+            if key not in alive:
+                del self.remote[key]
+
+    def node_names_and_namespaces(self) -> list[tuple[str, str]]:
+        with self.lock:
+            self._update_remote()
+            out = [(name, ns) for ns, name in self.local]
+            for nodes in self.remote.values():
+                out.extend((name, ns) for ns, name in nodes)
+            return out
+
+    def endpoints(self, kind: str) -> list[Any]:
+        """DCPSPublication ('publication') or DCPSSubscription ('subscription') samples alive now."""
+        return self._read_builtin(kind)
+
+    def topic_names_and_types(self, no_demangle: bool = False) -> list[tuple[str, list[str]]]:
+        found: dict[str, set[str]] = {}
+        for kind in ("publication", "subscription"):
+            for ep in self.endpoints(kind):
+                name = ep.topic_name if no_demangle else demangle_topic(ep.topic_name)
+                if name is None:
+                    continue
+                found.setdefault(name, set()).add(ep.type_name if no_demangle else demangle_type(ep.type_name))
+        return sorted((name, sorted(types)) for name, types in found.items())
+
+    def names_and_types_by_node(self, node_name: str, node_namespace: str, kind: str) -> list[tuple[str, list[str]]]:
+        with self.lock:
+            self._update_remote()
+            gids = self.remote_gids.get((node_namespace, node_name), {}).get(kind, set())
+        found: dict[str, set[str]] = {}
+        for ep in self.endpoints(kind):
+            name = demangle_topic(ep.topic_name)
+            if name and ep.key.bytes in gids:
+                found.setdefault(name, set()).add(demangle_type(ep.type_name))
+        return sorted((k, sorted(v)) for k, v in found.items())
+
+    def count(self, kind: str, dds_name: str) -> int:
+        return sum(1 for ep in self.endpoints(kind) if ep.topic_name == dds_name)
