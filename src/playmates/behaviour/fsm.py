@@ -139,6 +139,7 @@ class Attempt:
     phase: str = ""  # approach: navigate, measure, nudge
     steps: int = 0
     stopped_at: float = 0.0
+    arrived: Pose2D | None = None  # where navigation stopped, before any adjustment
     context: dict[str, str] = field(default_factory=dict)
     action_id: int = 0
     action_started: float = 0.0
@@ -308,9 +309,10 @@ class Behaviour:
         return self._flush()
 
     # ---- states --------------------------------------------------------------------------
-    def _enter(self, state: str, now: float, *, failure: str = "", detail: str = "") -> None:
+    def _enter(self, state: str, now: float, *, failure: str = "", detail: str = "",
+               target: Choice | None = None) -> None:
         previous, self.state, self.entered = self.state, state, now
-        choice = self.attempt.choice if self.attempt is not None else None
+        choice = target or (self.attempt.choice if self.attempt is not None else None)
         report = StateReport(
             state=state, previous_state=previous, interaction=self.completed,
             budget=self.settings.budget,
@@ -347,6 +349,10 @@ class Behaviour:
             self._enter(OBSERVE_PARTNER, now, detail=f"waiting for {self.settings.partner}'s record {self.awaiting}")
             self._try_observe(now)
             return
+        if kind == "learner" and self.turns is not None and not self.turns.mine:
+            # The partner's demonstration closes every round, the last one included.
+            self._enter(OBSERVE_PARTNER, now, detail=f"{self.settings.partner}'s turn")
+            return
         if self.completed >= self.settings.budget:
             if kind == "learner" and self.turns is not None and self.turns.mine:
                 self._out.append(TurnOut(self.turns.hand_over(self.sequence, now, end=True)))
@@ -354,8 +360,7 @@ class Behaviour:
             self._enter(DONE, now, detail=f"{self.completed} interactions done, {self.skipped} skipped")
             return
         if self.turns is not None and not self.turns.mine:
-            waiting = OBSERVE_PARTNER if kind == "learner" else WAIT_TURN
-            self._enter(waiting, now, detail=f"{self.settings.partner}'s turn")
+            self._enter(WAIT_TURN, now, detail=f"{self.settings.partner}'s turn")
             return
         self._enter(OBSERVE, now)
 
@@ -396,6 +401,8 @@ class Behaviour:
 
     def _measure(self, now: float) -> None:
         assert self.attempt is not None
+        if self.attempt.phase == "navigate":
+            self.attempt.arrived = self.pose
         self.attempt.phase = "measure"
         self.attempt.stopped_at = now
 
@@ -426,8 +433,15 @@ class Behaviour:
             self._fail(DISTANCE_UNREACHED, f"{blob.distance:.3f} m from {place.id} after "
                        f"{adjustment.max_steps} adjustments; wanted {nominal:.2f} +- {adjustment.tolerance} m", now)
             return
+        goal = adjustment.nudge(self.pose, error)
+        start = attempt.arrived or self.pose
+        if math.hypot(goal.x - start.x, goal.y - start.y) > adjustment.max_correction:
+            self._fail(DISTANCE_UNREACHED, f"the camera puts {place.id} at {blob.distance:.3f} m; getting to "
+                       f"{nominal:.2f} m would move over {adjustment.max_correction:g} m from its known place, "
+                       "so the estimate is not trusted", now)
+            return
         attempt.phase = "nudge"
-        self.motion = GoToPose(adjustment.nudge(self.pose, error), self.settings.limits, final_yaw=False)
+        self.motion = GoToPose(goal, self.settings.limits, final_yaw=False)
         self._drive(self.pose, now)
 
     def _begin_act(self, now: float) -> None:
@@ -591,16 +605,17 @@ class Behaviour:
                 return
         self.skipped += 1
         self.consecutive_skips += 1
+        target = attempt.choice if attempt is not None else None
         self.attempt = None
         if self.consecutive_skips > s.max_skips:
-            self._abort(failure, f"{detail}; {self.consecutive_skips} interactions skipped in a row", now)
+            self._abort(failure, f"{detail}; {self.consecutive_skips} interactions skipped in a row", now, target)
             return
-        self._enter(RETURN, now, failure=failure,
+        self._enter(RETURN, now, failure=failure, target=target,
                     detail=f"{detail}; interaction skipped, not counted ({self.skipped} skipped so far)")
 
-    def _abort(self, failure: str, detail: str, now: float) -> None:
+    def _abort(self, failure: str, detail: str, now: float, target: Choice | None = None) -> None:
         log.error("%s: session aborted: %s: %s", self.settings.robot, failure, detail)
-        self._enter(FAILED, now, failure=failure, detail=detail)
+        self._enter(FAILED, now, failure=failure, detail=detail, target=target)
 
     # ---- persistence ---------------------------------------------------------------------
     def session(self) -> dict[str, Any]:

@@ -126,7 +126,10 @@ class Adjustment:
     max_steps: int = 4  # measure-and-drive cycles before giving up
     max_bearing: float = 0.35  # rad, a blob farther off-axis is not "in front"
     settle: float = 0.3  # s after stopping before a frame counts (the camera pipeline lags)
+    max_step: float = 0.08  # m, one drive never goes farther than this on one estimate
+    max_correction: float = 0.15  # m from where navigation stopped: a larger one means a bad estimate
 
     def nudge(self, pose: Pose2D, error: float) -> Pose2D:
-        """The pose ``error`` metres ahead of ``pose`` (behind when negative), same yaw."""
+        """The pose ``error`` metres ahead of ``pose`` (behind when negative, at most max_step)."""
+        error = max(-self.max_step, min(self.max_step, error))
         return Pose2D(pose.x + error * math.cos(pose.yaw), pose.y + error * math.sin(pose.yaw), pose.yaw)
