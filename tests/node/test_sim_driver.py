@@ -1,0 +1,151 @@
+"""The world driven by the real Dynamixel driver through the servo pty, at several real-time factors.
+
+The simulation steps in its own thread, paced at the real-time factor; the driver (the same
+RobotDriver the dynamixel node runs) opens the pty link the simulation created and ticks on the
+simulation's clock, as the node would on /clock. Outcomes come only from what the servos did.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import pytest
+
+from playmates.dynamixel.driver import DONE, FAILED, RobotDriver
+from playmates_sim.faults import FaultSchedule, parse_spec
+from playmates_sim.layout import Pose
+from playmates_sim.simulation import Simulation, SimOptions
+
+
+class Running:
+    """A Simulation stepping in a background thread at its real-time factor."""
+
+    def __init__(self, sim: Simulation) -> None:
+        self.sim = sim
+        self.outcomes = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            out = self.sim.step()
+            self.outcomes += out.outcomes
+            self.sim.clock.pace()
+
+    def __enter__(self) -> Running:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self._stop.set()
+        self._thread.join(5)
+
+    @property
+    def now(self) -> float:
+        return self.sim.clock.now
+
+
+def act(run: Running, driver: RobotDriver, primitive: str, parameter: str, request_id: int, timeout: float = 20.0):
+    """Request an arm action and tick the driver on sim time until it is done; return new outcomes."""
+    before = len(run.outcomes)
+    driver.request(request_id, primitive, parameter)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        driver.tick(run.now)
+        for event in driver.pop_events():
+            if event.id == request_id and event.state == FAILED:
+                raise AssertionError(f"{primitive} {parameter} failed: {event.reason}")
+            if event.id == request_id and event.state == DONE:
+                time.sleep(0.05)
+                return run.outcomes[before:]
+        time.sleep(0.01)
+    raise AssertionError(f"{primitive} {parameter} did not finish within {timeout} s wall")
+
+
+def drive_to(run: Running, driver: RobotDriver, x_target: float, speed: float = 0.08, timeout: float = 20.0) -> None:
+    """Drive straight ahead on the driver's odometry until it has covered ``x_target`` m."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        driver.tick(run.now)
+        if driver.odometry.x >= x_target:
+            driver.set_twist(0.0, 0.0, run.now)
+            for _ in range(5):
+                driver.tick(run.now)
+                time.sleep(0.01)
+            return
+        driver.set_twist(speed, 0.0, run.now)
+        time.sleep(0.01)
+    raise AssertionError("did not get there")
+
+
+@pytest.fixture()
+def simulation(tmp_path):
+    made = []
+
+    def make(setting: str, rtf: float, faults: FaultSchedule | None = None, at: tuple[float, float] | None = None):
+        sim = Simulation(SimOptions(setting=setting, robots=("jimmy",), rtf=rtf, link_dir=tmp_path,
+                                    cameras=False, audio=False), faults)
+        sim.start()
+        if at is not None:
+            sim.world.robots["jimmy"].body.pose = Pose(at[0], at[1], 0.0)
+        desc = sim.models["jimmy"].description
+        driver = RobotDriver.open(desc, port=str(tmp_path / "jimmy" / "ttyDXL"))
+        assert driver.start() == []
+        made.append((sim, driver))
+        return sim, driver
+
+    yield make
+    for sim, driver in made:
+        driver.close()
+        sim.close()
+
+
+def in_front(sim, object_id: str, distance: float) -> tuple[float, float]:
+    obj = sim.world.layout.object(object_id)
+    return obj.x - sim.models["jimmy"].base_front - distance, obj.y
+
+
+@pytest.mark.parametrize("rtf", [1.0, 4.0])
+def test_the_same_actions_give_the_same_outcomes_at_any_real_time_factor(simulation, rtf):
+    sim, driver = simulation("act50-obj50", rtf)
+    sim.world.robots["jimmy"].body.pose = Pose(*in_front(sim, "small-green", 0.10), 0.0)
+    with Running(sim) as run:
+        seen = []
+        seen += act(run, driver, "poke", "fast", 1)
+        seen += act(run, driver, "grasp", "medium", 2)
+        seen += act(run, driver, "poke", "slow", 3)
+    got = [(o.object_id, o.action(), o.sound) for o in seen]
+    assert got == [
+        ("small-green", "poke speed=fast distance=close", True),
+        ("small-green", "grasp width=medium distance=close", False),  # act50: only poke sounds
+        ("small-green", "poke speed=slow distance=close", True),
+    ]
+
+
+@pytest.mark.parametrize(("distance", "nominal"), [("close", 0.10), ("middle", 0.17), ("far", 0.24)])
+def test_stopping_at_each_distance_is_classified(simulation, distance, nominal):
+    sim, driver = simulation("act50-obj50", 4.0)
+    start_x, y = in_front(sim, "large-pink", 0.40)
+    sim.world.robots["jimmy"].body.pose = Pose(start_x, y, 0.0)
+    with Running(sim) as run:
+        drive_to(run, driver, 0.40 - nominal)
+        outcomes = act(run, driver, "poke", "medium", 7)
+    assert [(o.object_id, o.parameters["distance"]) for o in outcomes] == [("large-pink", distance)]
+    assert outcomes[0].distance_m == pytest.approx(nominal, abs=0.02)
+
+
+def test_a_dropped_reply_is_counted_by_the_driver(simulation):
+    faults = FaultSchedule([parse_spec("servo_lost_reply:jimmy:servo=right_shoulder_pitch:at=0.5:duration=1:probability=0.5")], seed=3)
+    sim, driver = simulation("act50-obj50", 2.0, faults)
+    sid = sim.models["jimmy"].description.joint("right_shoulder_pitch").id
+    with Running(sim) as run:
+        end = time.monotonic() + 5
+        while run.now < 2.0 and time.monotonic() < end:
+            driver.tick(run.now)
+            time.sleep(0.01)
+    stats = driver.bus.stat(sid)
+    assert stats.timeouts >= 1 and stats.retries >= 1
+    assert sim.buses["jimmy"].counters.dropped == stats.timeouts
+    assert driver.bus.stat(desc_id := sim.models["jimmy"].description.joint("left_elbow").id).timeouts == 0, desc_id
+    assert [e.split()[0] for _, e in faults.events][0] == "servo_lost_reply"
