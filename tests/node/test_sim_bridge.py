@@ -1,0 +1,68 @@
+"""The bridge process over real DDS: /clock, cameras, microphones, ground truth, faults."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from support.processes import TopicListener, start_playmates
+
+from playmates.perception.blobs import BlobDetector
+from playmates.perception.camera import load_camera
+from playmates.perception.templates import load_templates
+from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def image_array(msg) -> np.ndarray:
+    return np.frombuffer(bytes(msg.data), np.uint8).reshape(msg.height, msg.width, 3)
+
+
+def stamp(msg_time) -> float:
+    return msg_time.sec + msg_time.nanosec * 1e-9
+
+
+def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
+    with start_playmates("sim", "--rtf", "2", "--link-dir", str(tmp_path), "--setting", "act50-obj25",
+                         "--fault", "dark_frames:jenny:at=0:duration=1000") as sim:
+        sim.wait_for_line("jenny: servo port", timeout=20)
+        assert (tmp_path / "jimmy" / "ttyDXL").is_symlink()
+        with TopicListener("/clock", "rosgraph_msgs/msg/Clock", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)) as clock, \
+             TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as jimmy_cam, \
+             TopicListener("/jenny/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as jenny_cam, \
+             TopicListener("/jimmy/audio", "playmates_msgs/msg/AudioChunk", QoSProfile(depth=50)) as audio, \
+             TopicListener("/sim/ground_truth/objects", "playmates_msgs/msg/GroundTruthObjects", LATCHED) as table:
+            for listener in (clock, jimmy_cam, jenny_cam, audio, table):
+                listener.wait_for_publishers(1)
+            objects = table.wait_for(1, timeout=10)[0]
+            frames = jimmy_cam.wait_for(6, timeout=15)
+            dark = jenny_cam.wait_for(2, timeout=15)
+            chunks = audio.wait_for(40, timeout=15)
+            ticks = clock.wait_for(20, timeout=10)
+    assert objects.setting == "act50-obj25"
+    assert {o.id: o.sound_maker for o in objects.objects} == {
+        "small-green": True, "large-pink": False, "small-pink": False, "large-green": False}
+    # Sim time runs on: clock ticks increase, frames are 1/15 s apart in sim time.
+    times = [stamp(t.clock) for t in ticks]
+    assert all(b > a for a, b in zip(times, times[1:]))
+    gaps = np.diff([stamp(f.header.stamp) for f in frames])
+    assert np.median(gaps) == pytest.approx(1 / 15, abs=0.005)
+    detector = BlobDetector(load_templates(), load_camera())
+    first = frames[-1]
+    assert (first.width, first.height, first.encoding) == (640, 480, "bgr8")
+    assert len(detector.detect(image_array(first), 0.3)) == 4  # jimmy's home view: every object
+    # The dark-frame fault reaches jenny's topic and leaves nothing to detect.
+    assert all(detector.detect(image_array(f), 0.3) == [] for f in dark)
+    assert image_array(dark[-1]).mean() < 10
+    # Audio: 512-sample blocks at 16 kHz, back to back in sim time.
+    assert {(c.sample_rate, c.channels, len(c.samples)) for c in chunks} == {(16000, 1, 512)}
+    starts = [stamp(c.header.stamp) for c in chunks]
+    assert np.allclose(np.diff(starts), 0.032, atol=1e-6)
+    assert "fault fired" in sim.output and "dark_frames on jenny" in sim.output
+
+
+def test_bad_setting_is_a_clear_error_and_exit_1(tmp_path):
+    with start_playmates("sim", "--setting", "no-such", "--link-dir", str(tmp_path)) as sim:
+        assert sim.wait_exit(20) == 1
+    assert "playmates: error: no setting 'no-such'" in sim.output
+    assert "act50-obj50" in sim.output
