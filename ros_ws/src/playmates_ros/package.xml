@@ -15,9 +15,10 @@
   <!-- Every import of the node package maps to one of these keys:
        tests/unit/test_packaging.py checks it. -->
 
-  <!-- ROS 2 client library, message lookup by name, launch -->
+  <!-- ROS 2 client library, parameter descriptors, message lookup by name, launch -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosidl_runtime_py</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
