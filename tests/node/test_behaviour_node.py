@@ -1,0 +1,176 @@
+"""The behaviour node as a real process over DDS: one learner interaction, acknowledgement, restart.
+
+The test process plays the robot's other nodes by script, over the real topics: it integrates
+cmd_vel into odometry, reports the blobs the camera would see from that pose (what the blob
+detector publishes), answers arm actions with STARTED/DONE and reports a sound onset during the
+poke, as the sound detector would.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+from support.processes import start_node
+
+from playmates.runtime.context import Context
+from playmates.runtime.executors import SingleThreadedExecutor
+from playmates.runtime.messages import get_message
+from playmates.runtime.node import Node
+from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from playmates.behaviour.places import load_playground
+
+LATCHED = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+BASE_FRONT = 0.09  # hw/jimmy.yaml geometry.base_front
+
+
+class ScriptedRobot:
+    """Odometry, camera blobs, arm and sound detector of /jimmy, driven by the node's commands."""
+
+    def __init__(self) -> None:
+        self.context = Context()
+        self.context.init([])
+        self.node = Node("scripted_robot", namespace="/jimmy", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        n = self.node
+        self.Odometry = get_message("nav_msgs/msg/Odometry")
+        self.BlobArray = get_message("playmates_msgs/msg/BlobArray")
+        self.Blob = get_message("playmates_msgs/msg/Blob")
+        self.ArmStatus = get_message("playmates_msgs/msg/ArmStatus")
+        self.SoundEvent = get_message("playmates_msgs/msg/SoundEvent")
+        self.odom = n.create_publisher(self.Odometry, "odom", qos_profile_sensor_data)
+        self.blobs = n.create_publisher(self.BlobArray, "blobs", qos_profile_sensor_data)
+        self.status = n.create_publisher(self.ArmStatus, "arm/status", RELIABLE)
+        self.sound = n.create_publisher(self.SoundEvent, "sound_events", RELIABLE)
+        self.ack = n.create_publisher(get_message("playmates_msgs/msg/InteractionAck"), "interactions/ack", LATCHED)
+        self.states, self.records, self.saliencies, self.actions = [], [], [], []
+        n.create_subscription(get_message("geometry_msgs/msg/Twist"), "cmd_vel", self.on_cmd_vel, RELIABLE)
+        n.create_subscription(get_message("playmates_msgs/msg/ArmAction"), "arm/action", self.on_action, RELIABLE)
+        n.create_subscription(get_message("playmates_msgs/msg/BehaviourState"), "behaviour/state",
+                              self.states.append, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                                                             durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        n.create_subscription(get_message("playmates_msgs/msg/Interaction"), "interactions", self.records.append, LATCHED)
+        n.create_subscription(get_message("playmates_msgs/msg/Saliencies"), "saliencies", self.saliencies.append,
+                              QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                         durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        self.x = self.y = self.yaw = 0.0
+        self.v = self.w = 0.0
+        self.pending: list[tuple[float, object, str]] = []
+        self.playground = load_playground()
+        self.last = time.monotonic()
+        self.next_frame = 0.0
+
+    def on_cmd_vel(self, msg) -> None:
+        self.v, self.w = msg.linear.x, msg.angular.z
+
+    def on_action(self, msg) -> None:
+        self.actions.append(msg)
+        now = time.monotonic()
+        self.pending.append((now + 0.1, self._status(msg, self.ArmStatus.STARTED), "status"))
+        self.pending.append((now + 0.6, self._status(msg, self.ArmStatus.DONE), "status"))
+        if msg.primitive == "poke":
+            event = self.SoundEvent(duration=0.2, pitch=3000.0, level=-18.0, snr=20.0)
+            event.header.stamp = self.node.get_clock().now().to_msg()  # onset: now, at the strike
+            self.pending.append((now + 0.4, event, "sound"))
+
+    def _status(self, action, state):
+        msg = self.ArmStatus(id=action.id, primitive=action.primitive, parameter=action.parameter, state=state)
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        return msg
+
+    def step(self) -> None:
+        self.executor.spin_once(timeout_sec=0.01)
+        now = time.monotonic()
+        dt, self.last = now - self.last, now
+        self.yaw += self.w * dt
+        self.x += self.v * dt * math.cos(self.yaw)
+        self.y += self.v * dt * math.sin(self.yaw)
+        odom = self.Odometry()
+        odom.header.stamp = self.node.get_clock().now().to_msg()
+        odom.pose.pose.position.x, odom.pose.pose.position.y = self.x, self.y
+        odom.pose.pose.orientation.z, odom.pose.pose.orientation.w = math.sin(self.yaw / 2), math.cos(self.yaw / 2)
+        self.odom.publish(odom)
+        if now >= self.next_frame:
+            self.next_frame = now + 0.1
+            self.blobs.publish(self.frame())
+        for item in [p for p in self.pending if p[0] <= now]:
+            self.pending.remove(item)
+            (self.status if item[2] == "status" else self.sound).publish(item[1])
+
+    def frame(self):
+        msg = self.BlobArray(neck_angle=-0.3)
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        for place in self.playground.places:
+            dx, dy = place.x - self.x, place.y - self.y  # Jimmy's home is the playground origin
+            rx = math.cos(-self.yaw) * dx - math.sin(-self.yaw) * dy
+            ry = math.sin(-self.yaw) * dx + math.cos(-self.yaw) * dy
+            bearing = math.atan2(ry, rx)
+            if rx > 0 and abs(bearing) < 0.7:
+                msg.blobs.append(self.Blob(colour=place.features["colour"], size_class=place.features["size"],
+                                           bearing=bearing, distance=rx - BASE_FRONT, area=400))
+        return msg
+
+    def run_until(self, predicate, timeout: float, what: str) -> None:
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > deadline:
+                raise AssertionError(f"timed out after {timeout} s waiting for {what}; states "
+                                     f"{[(s.state, s.failure) for s in self.states][-10:]}")
+            self.step()
+
+    def close(self) -> None:
+        self.node.destroy_node()
+        self.context.shutdown()
+
+
+def test_one_learner_interaction_over_dds_then_acknowledged_then_resumed_after_a_kill(tmp_path):
+    state_file = tmp_path / "jimmy-behaviour.json"
+    args = ("-r", "__ns:=/jimmy", "-p", "robot:=jimmy", "-p", "role:=learner", "-p", "strategy:=goal-directed",
+            "-p", "budget:=1", "-p", "seed:=3", "-p", f"state_file:={state_file}", "-p", "outcome_window:=2.0",
+            "-p", "ack_resend:=0.5", "-p", "max_linear:=0.3", "-p", "max_angular:=2.0")
+    robot = ScriptedRobot()
+    try:
+        with start_node("behaviour", *args, name="behaviour") as node:
+            robot.run_until(lambda: any(s.state == "done" for s in robot.states), 60, "the interaction")
+            names = [s.state for s in robot.states]
+            assert names[names.index("observe"):] == ["observe", "approach", "act", "observe_outcome", "return",
+                                                      "update", "done"], names
+            assert all(s.failure == "" for s in robot.states)
+            [action] = robot.actions
+            robot.run_until(lambda: robot.records, 5, "the interaction record")
+            record = robot.records[0]
+            assert (record.robot, record.sequence, record.action_type) == ("jimmy", 1, action.primitive)
+            assert record.sound == (action.primitive == "poke")
+            assert record.strategy == "goal-directed"
+            params = {kv.key: kv.value for kv in record.parameters}
+            assert action.parameter in params.values() and params["distance"] in ("close", "middle", "far")
+            assert {kv.key for kv in record.context} == {"colour", "size"}
+            robot.run_until(lambda: robot.saliencies, 5, "saliencies")
+            sal = robot.saliencies[-1]
+            assert sal.update_source == "self" and sal.interaction == 1
+            assert {s.attribute for s in sal.objects} == {"colour", "size"}
+            assert all(0.0 <= s.saliency <= 1.0 for s in sal.objects + sal.actions)
+            assert math.hypot(robot.x, robot.y) < 0.05  # back home
+            # Unacknowledged: resent. Acknowledged: the resends stop.
+            robot.run_until(lambda: len(robot.records) >= 3, 5, "resends of the unacknowledged record")
+            robot.ack.publish(get_message("playmates_msgs/msg/InteractionAck")(robot="jimmy", sequence=1))
+            robot.run_until(lambda: json.loads(state_file.read_text())["unacked"] == [], 5, "the ack to be saved")
+            count = len(robot.records)
+            end = time.monotonic() + 1.5
+            robot.run_until(lambda: time.monotonic() > end, 3, "quiet")
+            assert len(robot.records) == count
+            node.proc.kill()  # no clean shutdown
+            node.proc.wait(5)
+        saved = json.loads(state_file.read_text())
+        assert saved["completed"] == 1 and saved["sequence"] == 1
+        robot.states.clear()
+        with start_node("behaviour", *args, name="behaviour-again") as again:
+            robot.run_until(lambda: any(s.state == "done" for s in robot.states), 20, "the resumed session")
+            assert robot.states[-1].interaction == 1
+            assert len(robot.actions) == 1  # the finished interaction was not done again
+            assert again.count_lines("resumed session: 1 interactions done") == 1
+    finally:
+        robot.close()
