@@ -1,0 +1,112 @@
+"""camera: the webcam as sensor_msgs/Image (bgr8) on camera/image_raw.
+
+Parameters: ``device`` (an index such as "0", a /dev/video* path, or a video file), ``width``,
+``height``, ``fps``, ``frame_id``. When frames stop coming (the camera was unplugged) the node
+closes it and reopens with a growing delay (``reopen_min`` .. ``reopen_max`` s) until it is
+back. A device that is missing at start is an error that lists the video devices present,
+unless ``wait_for_device`` is true.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+from playmates.perception import PerceptionError
+from playmates.perception.devices import Backoff, open_camera
+from playmates.perception.images import fill_image
+from playmates_ros.ros import Node, get_message, qos_profile_sensor_data, run
+
+Image = get_message("sensor_msgs/msg/Image")
+
+
+class CameraNode(Node):
+    """Read frames at ``fps`` and publish them; survive unplugging."""
+
+    def __init__(self) -> None:
+        super().__init__("camera")
+        self.device = str(self.declare_parameter("device", "0").value)
+        self.width = int(self.declare_parameter("width", 640).value)
+        self.height = int(self.declare_parameter("height", 480).value)
+        self.fps = float(self.declare_parameter("fps", 15.0).value)
+        self.frame_id = str(self.declare_parameter("frame_id", "camera").value)
+        wait = bool(self.declare_parameter("wait_for_device", False).value)
+        self.backoff = Backoff(float(self.declare_parameter("reopen_min", 0.5).value),
+                               float(self.declare_parameter("reopen_max", 5.0).value))
+        if self.fps <= 0 or self.width <= 0 or self.height <= 0:
+            raise PerceptionError(f"camera: width, height and fps must be > 0, got {self.width}x{self.height} @ {self.fps}")
+        self.pub = self.create_publisher(Image, "camera/image_raw", qos_profile_sensor_data)
+        self.cap: Any = None
+        self.failures = 0
+        self.frames = 0
+        self.retry_at = 0.0
+        try:
+            self._open()
+        except PerceptionError as exc:
+            if not wait:
+                raise
+            self.get_logger().warning(f"{exc}; waiting for it")
+            self.retry_at = time.monotonic() + self.backoff.delay()
+        self.create_timer(1.0 / self.fps, self.on_tick)
+
+    def _open(self) -> None:
+        self.cap, (w, h, fps) = open_camera(self.device, self.width, self.height, self.fps)
+        self.failures = 0
+        note = "" if (w, h) == (self.width, self.height) else f" (asked for {self.width}x{self.height}: not supported)"
+        self.get_logger().info(f"camera {self.device} open: {w}x{h} at {fps:.0f} fps{note}")
+
+    def _close(self, why: str) -> None:
+        if self.cap is not None:
+            self.cap.release()
+            self.cap = None
+        delay = self.backoff.delay()
+        self.retry_at = time.monotonic() + delay
+        self.get_logger().warning(f"camera {self.device}: {why}; reopening in {delay:.1f} s")
+
+    def on_tick(self) -> None:
+        if self.cap is None:
+            if time.monotonic() < self.retry_at:
+                return
+            try:
+                self._open()
+            except PerceptionError as exc:
+                self._close(f"still unavailable ({exc})")
+                return
+        ok, frame = self.cap.read()
+        if not ok or frame is None:
+            self.failures += 1
+            # A few bad reads happen on a healthy USB camera; many in a row mean it is gone.
+            if self.failures >= 3:
+                self._close("no frames (unplugged?)")
+            return
+        if self.failures or self.frames == 0:
+            self.backoff.reset()
+        self.failures = 0
+        if frame.ndim == 2:
+            import cv2
+
+            frame = cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR)
+        msg = fill_image(Image(), frame)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.frame_id
+        self.pub.publish(msg)
+        self.frames += 1
+
+    def destroy_node(self) -> Any:
+        if self.cap is not None:
+            self.cap.release()
+            self.cap = None
+        return super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    try:
+        return run(CameraNode, args)
+    except PerceptionError as exc:
+        print(f"camera: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
