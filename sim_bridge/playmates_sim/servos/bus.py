@@ -302,8 +302,8 @@ class VirtualBus:
                     s.write_block(address, data)
 
     def _send(self, servo: VirtualAX12, reply: Reply, after: float, baud: int) -> None:
-        wire = encode_status(servo.id if servo.id != BROADCAST_ID else 0, reply.error & 0x7F, reply.params)
-        fault = self.faults.get(servo.id)
+        wire = encode_status(reply.id, reply.error & 0x7F, reply.params)
+        fault = self.faults.get(reply.id)
         if fault is not None:
             if fault.drop > 0 or (fault.drop_probability and self._random.random() < fault.drop_probability):
                 fault.drop = max(0, fault.drop - 1)

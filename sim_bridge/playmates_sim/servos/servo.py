@@ -64,6 +64,7 @@ class Reply:
 
     error: int
     params: bytes = b""
+    id: int = 1  #: the id the servo had when the instruction arrived (RESET and id writes change it)
 
 
 class VirtualAX12:
@@ -180,9 +181,10 @@ class VirtualAX12:
         the bus decides about the wire (timing, injected faults).
         """
         broadcast = packet.id == 0xFE
+        # The reply follows the settings the instruction found, not the ones it wrote.
+        level, dxl_id = self.status_return_level, self.id
         if not packet.checksum_ok:
-            reply = Reply(ERR_CHECKSUM | self.error_state)
-            return None if broadcast else reply
+            return None if broadcast else Reply(ERR_CHECKSUM | self.error_state, b"", dxl_id)
         code, params = packet.code, packet.params
         error = 0
         data = b""
@@ -214,17 +216,17 @@ class VirtualAX12:
                 self._set("registered", 0)
                 error |= self._write(bytes((address,)) + payload)
         elif code == RESET:
-            reply = Reply(self.error_state)
+            reply = Reply(self.error_state, b"", dxl_id)
             self._factory_reset()
-            return None if broadcast else self._filter(code, reply)
+            return None if broadcast else self._filter(code, reply, level)
         else:
             error |= ERR_INSTRUCTION
         if broadcast:
             return None
-        return self._filter(code, Reply(error | self.error_state, data))
+        return self._filter(code, Reply(error | self.error_state, data, dxl_id), level)
 
-    def _filter(self, code: int, reply: Reply) -> Reply | None:
-        level = self.status_return_level
+    @staticmethod
+    def _filter(code: int, reply: Reply, level: int) -> Reply | None:
         if code == PING or (code == READ and level >= 1) or level >= 2:
             return reply
         return None

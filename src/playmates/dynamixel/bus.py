@@ -28,7 +28,7 @@ from dynamixel_sdk import (
 from playmates.dynamixel.control_table import AX12A, ControlTable, Item
 from playmates.dynamixel.errors import DynamixelError
 from playmates.dynamixel.port import Port, open_port
-from playmates.dynamixel.protocol import BROADCAST_ID, error_names
+from playmates.dynamixel.protocol import BROADCAST_ID, PING, error_names
 
 log = logging.getLogger(__name__)
 
@@ -98,7 +98,12 @@ class Bus:
                 stats.transactions += 1
                 if attempt:
                     stats.retries += 1
-                result, error, value = call()
+                try:
+                    result, error, value = call()
+                except (IndexError, TypeError):
+                    # The SDK indexes a reply it did not check the length of (a late reply of an
+                    # earlier instruction with the same id): that is a corrupt reply, not a crash.
+                    result, error, value = COMM_RX_CORRUPT, 0, None
                 if result == COMM_SUCCESS:
                     stats.consecutive_failures = 0
                     stats.last_error = error
@@ -127,10 +132,14 @@ class Bus:
         """Return the model number of ``dxl_id``; DynamixelError if it does not answer."""
 
         def call():
-            model, result, error = self.packet.ping(self.port, dxl_id)
-            return result, error, model
+            # The SDK's ping() also reads the model number without checking the reply's length;
+            # a bare PING plus a checked read does the same safely.
+            _, result, error = self.packet.txRxPacket(self.port, [0xFF, 0xFF, dxl_id, 2, PING, 0])
+            return result, error, None
 
-        return self._transact(dxl_id, "ping", call, retries)[1]
+        self._transact(dxl_id, "ping", call, retries)
+        error, data = self.read_bytes(dxl_id, self.table["model_number"].address, 2, retries)
+        return int.from_bytes(data, "little") if len(data) == 2 else 0
 
     def scan(self, ids: Iterable[int], retries: int | None = None) -> tuple[dict[int, int], list[int]]:
         """Ping every id (with retries); return ({id: model number}, [missing ids])."""
@@ -143,7 +152,7 @@ class Bus:
                 missing.append(dxl_id)
         return found, missing
 
-    def read_bytes(self, dxl_id: int, address: int, length: int) -> tuple[int, bytes]:
+    def read_bytes(self, dxl_id: int, address: int, length: int, retries: int | None = None) -> tuple[int, bytes]:
         """Read ``length`` bytes from ``address``; return (status error byte, data)."""
 
         def call():
@@ -155,7 +164,7 @@ class Bus:
                 return COMM_RX_CORRUPT, 0, b""
             return result, error, bytes(data)
 
-        return self._transact(dxl_id, f"read of {length} byte(s) at {address}", call)
+        return self._transact(dxl_id, f"read of {length} byte(s) at {address}", call, retries)
 
     def read(self, dxl_id: int, *names: str) -> tuple[int, dict[str, int]]:
         """Read control table items (one transaction over their span); return (error, values)."""

@@ -397,10 +397,9 @@ class RobotDriver:
             self._pending = None
             if self._running is not None:
                 self._fail_running(f"superseded by action {pid}")
-            problem = self._unavailable(p)
-            if p.primitive == "home" and not problem:
+            if p.primitive == "home":
                 self._manual_recovery(now)
-                problem = self._unavailable(p)
+            problem = self._unavailable(p)
             if problem:
                 self.events.append(ArmEvent(pid, p.primitive, p.parameter, FAILED, problem))
                 return

@@ -2,7 +2,8 @@
 
 The primitives realise the physical values of docs/architecture.md (hw/<robot>.yaml
 ``actions:``): a poke swings the poking shoulder through its sweep at the poke speed (the
-servo's moving speed, so that is its peak speed); a grasp opens both arms, then rolls both
+servo's moving speed, so that is its peak speed; getting into and out of the sweep it moves at
+most half as fast, so the peak over the whole primitive is the sweep's); a grasp opens both arms, then rolls both
 shoulders in, at the grasp speed, to the roll that leaves ``width`` m between the hands
 (``kinematics.grasp_roll``), holds, and goes home. The driver executes plans; building them
 here keeps them testable without a bus.
@@ -58,13 +59,12 @@ def plan(robot: RobotDescription, primitive: str, parameter: str = "", angle: fl
         start, end = (float(v) for v in poke["sweep"])
         ready = dict(poke.get("ready", {}))
         ready[joint] = start
-        return _plan(
-            "poke",
-            parameter,
-            _pose(robot, "ready", ready, pose_speed),
-            Phase("sweep", {joint: end}, {joint: speed}),
-            _pose(robot, "return", home, pose_speed),
-        )
+        # Into and out of the sweep the poking shoulder moves at most half the poke speed, so
+        # the peak speed over the whole primitive is the sweep's: what the world measures.
+        slow = min(pose_speed, 0.5 * speed)
+        into, back = _pose(robot, "ready", ready, pose_speed), _pose(robot, "return", home, pose_speed)
+        into.speeds[joint] = back.speeds[joint] = slow
+        return _plan("poke", parameter, into, Phase("sweep", {joint: end}, {joint: speed}), back)
     if primitive == "grasp":
         width = robot.action_value("grasp", parameter)
         grasp = acts["grasp"]

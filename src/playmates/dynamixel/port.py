@@ -90,9 +90,10 @@ def _explain(path: str, exc: Exception) -> DynamixelError:
     text = str(exc)
     if code == errno.EACCES or "Permission denied" in text:
         group = _device_group(path)
+        owner = "" if group == "dialout" else f" (this device belongs to group {group!r}: join that one for it)"
         return DynamixelError(
-            f"no permission to open {path}: add yourself to the {group!r} group "
-            f"(sudo usermod -aG {group} $USER, then log out and in) or install "
+            f"no permission to open {path}: serial adapters belong to the 'dialout' group; join it "
+            f"(sudo usermod -aG dialout $USER, then log out and in){owner}, and install "
             "hw/99-playmates-dynamixel.rules into /etc/udev/rules.d/"
         )
     if code == errno.ENOENT or "No such file" in text or not os.path.exists(path):
