@@ -388,6 +388,38 @@ def test_launch_file_compiles_and_names_only_declared_executables(path):
                 f"{path.name} uses package '{pkg.value}': add it to playmates_ros/package.xml")
 
 
+def graph_files() -> list[Path]:
+    """Graph descriptions that ros2 launch (graph.launch.py) can be given: installed ones and examples."""
+    return sorted((ROS_PKG / "graphs").rglob("*.yaml")) + sorted((ROOT / "src/playmates/launch/examples").glob("*.yaml"))
+
+
+def graph_executables(entries: list, package_name: str = "playmates_ros") -> list[tuple[str, str]]:
+    """(package, executable) of every node entry, through groups, before any substitution."""
+    found = []
+    for entry in entries:
+        if "nodes" in entry:
+            found += graph_executables(entry["nodes"], package_name)
+        elif "executable" in entry:
+            found.append((str(entry.get("package", package_name)), str(entry["executable"])))
+    return found
+
+
+@pytest.mark.parametrize("path", [p for p in graph_files() if not p.name.endswith(".params.yaml")],
+                         ids=lambda p: p.relative_to(ROOT).as_posix())
+def test_graph_starts_only_declared_executables(path):
+    from playmates.launch.graph import read_graph
+
+    scripts = set(console_scripts())
+    for package_name, executable in graph_executables(read_graph(path).entries):
+        if package_name == "playmates_ros":
+            assert executable in scripts, (
+                f"{path.name} starts '{executable}', which ros2 run playmates_ros would not find "
+                "(not a console script of setup.py)")
+        else:
+            assert package_name in exec_keys(package(ROS_PKG)), (
+                f"{path.name} starts a node of '{package_name}': add it to playmates_ros/package.xml")
+
+
 @pytest.mark.parametrize("path", launch_files(), ids=lambda p: p.name)
 def test_launch_file_first_party_imports_import_here(path):
     # launch and launch_ros do not exist off ROS 2; everything else a launch file imports does,

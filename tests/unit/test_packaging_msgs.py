@@ -129,12 +129,23 @@ def test_a_copy_of_the_package_without_msg_defs_fails_with_the_fix(tmp_path):
     assert "no .msg files" in message and "msg_defs" in message and "whole repository" in message
 
 
+#: rosidl_adapter's (Jazzy) rules for names: rosidl stops the build on any other.
+FIELD_NAME = re.compile(r"^(?!.*__)(?!.*_$)[a-z][a-z0-9_]*$")
+CONSTANT_NAME = re.compile(r"^[A-Z]([A-Z0-9_]?[A-Z0-9]+)*$")
+MESSAGE_NAME = re.compile(r"^[A-Z][A-Za-z0-9]*$")
+
+
 @pytest.mark.parametrize("path", sorted(MSG_DEFS.glob("*.msg")), ids=lambda p: p.name)
 def test_message_names_are_valid_ros_2_interface_names(path):
-    # rosidl rejects names that are not CamelCase, and fields that are not snake_case.
-    assert re.fullmatch(r"[A-Z][A-Za-z0-9]*", path.stem), path.name
+    assert MESSAGE_NAME.match(path.stem), f"{path.name}: rosidl wants CamelCase message names"
     for line in path.read_text().splitlines():
         line = line.split("#", 1)[0].strip()
-        if line:
-            name = re.split(r"[\s=]+", line)[1]
-            assert re.fullmatch(r"[a-z][a-z0-9_]*|[A-Z][A-Z0-9_]*", name), f"{path.name}: {line}"
+        if not line:
+            continue
+        field_type, rest = line.split(None, 1)
+        if "=" in rest.split()[0] or (len(rest.split()) > 1 and rest.split()[1].startswith("=")):
+            name = rest.split("=", 1)[0].strip()
+            assert CONSTANT_NAME.match(name), f"{path.name}: constant {name!r} must be UPPER_CASE"
+        else:
+            name = rest.split()[0]
+            assert FIELD_NAME.match(name), f"{path.name}: field {name!r} must be snake_case (no __, no trailing _)"
