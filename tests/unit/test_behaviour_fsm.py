@@ -11,7 +11,7 @@ from behaviour_rig import PLAYGROUND, IDS, learner_role, make_rig, partner_role,
 from playmates.attention import Saliencies
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.adapters import interaction_of
-from playmates.behaviour.fsm import FAILURES, Behaviour, Settings
+from playmates.behaviour.fsm import FAILURES, Behaviour, Settings, Timeouts
 from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.signals import InteractionOut, Turn, TurnOut, Velocity
 from playmates.domain import physical_domain, physical_environment
@@ -270,3 +270,17 @@ def test_bad_settings_are_named():
         Behaviour(Settings(robot="bob"), role, PLAYGROUND)
     with pytest.raises(BehaviourError, match="outcome_window"):
         Behaviour(Settings(robot="jimmy", outcome_window=-1.0), role, PLAYGROUND)
+
+
+def test_lost_odometry_on_the_way_home_is_retried_then_aborts_but_keeps_the_record():
+    rig = make_rig(learner_role(), budget=2, max_retries=1, timeouts=Timeouts(return_home=5.0))
+    rig.start()
+    rig.run_until(lambda: rig.fsm.state == "return" and rig.fsm.completed == 1)
+    rig.odometry = False
+    rig.run_until(finished(rig), limit=60)
+    failures = [r for r in rig.reports() if r.failure]
+    assert [r.failure for r in failures] == ["navigation_timeout", "navigation_timeout"]
+    assert "return home" in failures[0].detail and "retry 1/1" in failures[0].detail
+    assert rig.fsm.state == "failed" and "gave up" in failures[1].detail
+    # The interaction happened and was recorded before the way home failed: it is not lost.
+    assert [r["sequence"] for r in rig.records()] == [1] and rig.fsm.unacked
