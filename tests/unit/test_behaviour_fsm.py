@@ -79,7 +79,7 @@ def test_saliency_updates_follow_the_strategy_as_the_learning_core_computes_them
     core.initialize(sal, rng)
     reports = rig.saliency_reports()
     assert len(reports) == 4 and all(r.update_source == "self" for r in reports)
-    for record, report in zip(records, reports):
+    for record, report in zip(records, reports, strict=True):
         obj, action = sal.select(rng, IDS)
         assert (obj.id, str(action)) == (record["object_id"], str(domain.parse_action(
             " ".join([record["action_type"], *(f"{k}={v}" for k, v in record["parameters"].items())]))))

@@ -40,7 +40,7 @@ def core_replay(strategy: str, seed: int, learner_records: list[dict], partner_r
     core = Strategy(strategy)
     core.initialize(sal, rng)
     out = []
-    for own, demo in zip(learner_records, partner_records):
+    for own, demo in zip(learner_records, partner_records, strict=True):
         obj, action = sal.select(rng, IDS)
         assert obj.id == own["object_id"]
         core.update(sal, rng, partner=interaction_of(demo, "partner"))
@@ -66,7 +66,7 @@ def test_robots_take_turns_and_the_learner_updates_from_each_demonstration(strat
     reports = learner.saliency_reports()
     assert [r.update_source for r in reports] == ["partner"] * 3
     expected = core_replay(strategy, 5, mine, theirs)
-    for report, want in zip(reports, expected):
+    for report, want in zip(reports, expected, strict=True):
         assert {(a, v): s for a, v, s in report.objects + report.actions} == want
     # Turn numbers: learner 1, 3, 5 and the final 7; partner 2, 4, 6.
     sent = {(o.turn.robot, o.turn.turn, o.turn.next_robot) for rig in (learner, partner)
