@@ -8,16 +8,18 @@ interactions. Here:
   so :func:`fit_model` calls the same LibSVM entry point SVC calls (``sklearn.svm._libsvm.fit``)
   with SVC's own arguments. ``engine="sklearn"`` goes through ``SVC`` instead; the tests and the
   benchmark check that both give bit-identical coefficients and predictions.
-- ``naive-bayes``: ``BernoulliNB(alpha=1)`` on the same one-hot input (Laplace-smoothed
-  class-conditional probabilities of every input variable, as WEKA's NaiveBayes estimates them
-  for nominal attributes).
+- ``naive-bayes``: Bernoulli naive Bayes with Laplace smoothing (scikit-learn's
+  ``BernoulliNB(alpha=1)``) on the same one-hot input: class-conditional probabilities of every
+  input variable, as WEKA's NaiveBayes estimates them for nominal attributes. It is a linear
+  function in log-odds, so its confidence of sound is the log-odds (threshold 0; use
+  ``Model.probability`` for P(sound)).
 - ``tree``: ``DecisionTreeClassifier(criterion="entropy", min_samples_leaf=2)``, the nearest
   scikit-learn tree to WEKA's C4.5 (J48) defaults (information gain, at least 2 per leaf).
 
 A training set with a single class predicts that class everywhere (what LibSVM does), for
-every classifier. The "confidence of sound" is the SVM's decision value ``w.x + b`` or the
-probability of sound; a pair is predicted to sound when its confidence is above 0 (SVM) or
-0.5 (probabilities). ``class_weight="balanced"`` reweights the classes (optional; the paper does
+every classifier. The "confidence of sound" is the SVM's decision value ``w.x + b``, naive
+Bayes' log-odds or the tree's probability of sound; a pair is predicted to sound when its
+confidence is above ``Model.threshold`` (0, 0 and 0.5). ``class_weight="balanced"`` reweights the classes (optional; the paper does
 not weight).
 """
 
@@ -53,6 +55,16 @@ class Model:
     examples: int = 0
     positives: int = 0
     classifier: str = "svm"
+    log_odds: bool = False  # naive Bayes: scores are log P(sound|x) - log P(silence|x)
+
+    def probability(self, x: np.ndarray) -> np.ndarray:
+        """P(sound | x) where the classifier has one (naive Bayes, tree, single class)."""
+        if self.kind == "linear" and not self.log_odds:
+            raise DomainError("an SVM has no probability of sound; use scores()")
+        s = self.scores(x)
+        if self.log_odds:
+            return 1.0 / (1.0 + np.exp(-s))
+        return np.clip(s, 0.0, 1.0)
 
     def scores(self, x: np.ndarray) -> np.ndarray:
         """Confidence of sound for each row of ``x``."""
@@ -104,6 +116,43 @@ def _fit_svm_sklearn(x: np.ndarray, y: np.ndarray, class_weight: str | None
     return svc.dual_coef_ @ svc.support_vectors_, float(svc.intercept_[0])
 
 
+def _nb_logs(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    sw = np.ones(len(y)) if weights is None else weights[y.astype(np.intp)]
+    onehot = np.stack([(y == 0) * sw, (y == 1) * sw], axis=0)
+    class_count = onehot.sum(axis=1)
+    feature_count = onehot @ (x > 0)
+    flp = np.log(feature_count + 1.0) - np.log(class_count + 2.0)[:, None]
+    return flp, np.log(class_count) - np.log(class_count.sum())
+
+
+def _fit_nb(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None
+            ) -> tuple[np.ndarray, float]:
+    """Bernoulli naive Bayes (alpha = 1) as its log-odds, a linear function of x.
+
+    Written out because sklearn's BernoulliNB spends ~2 ms per 28-sample fit in validation,
+    ~100x the arithmetic; the formulas are BernoulliNB's (tests compare the predictions).
+    """
+    flp, prior = _nb_logs(x, y, weights)
+    neg = np.log(1.0 - np.exp(flp))
+    w = (flp[1] - neg[1]) - (flp[0] - neg[0])
+    b = (prior[1] + neg[1].sum()) - (prior[0] + neg[0].sum())
+    return w, float(b)
+
+
+def _fit_nb_sklearn(x: np.ndarray, y: np.ndarray, weights: np.ndarray | None
+                    ) -> tuple[np.ndarray, float]:
+    from sklearn.naive_bayes import BernoulliNB
+
+    sw = None if weights is None else weights[y.astype(np.intp)]
+    nb = BernoulliNB(alpha=1.0).fit(x, y, sample_weight=sw)
+    flp = nb.feature_log_prob_
+    neg = np.log(1.0 - np.exp(flp))
+    w = (flp[1] - neg[1]) - (flp[0] - neg[0])
+    b = (nb.class_log_prior_[1] + neg[1].sum()) - (nb.class_log_prior_[0] + neg[0].sum())
+    return w, float(b)
+
+
 def fit_model(x: np.ndarray, y: np.ndarray, classifier: str = "svm",
               class_weight: str | None = None, engine: str = "libsvm") -> Model:
     """Fit ``classifier`` on inputs ``x`` and outcomes ``y`` (bool); see the module docstring."""
@@ -111,7 +160,7 @@ def fit_model(x: np.ndarray, y: np.ndarray, classifier: str = "svm",
         raise DomainError(f"unknown classifier {classifier!r}; choose one of {', '.join(CLASSIFIERS)}")
     if engine not in ("libsvm", "sklearn"):
         raise DomainError(f"engine is 'libsvm' or 'sklearn', not {engine!r}")
-    threshold = 0.0 if classifier == "svm" else 0.5
+    threshold = 0.5 if classifier == "tree" else 0.0
     y = np.asarray(y, dtype=bool)
     n, pos = int(len(y)), int(y.sum())
     if n == 0:
@@ -128,19 +177,21 @@ def fit_model(x: np.ndarray, y: np.ndarray, classifier: str = "svm",
         return Model("linear", threshold, w=np.ascontiguousarray(w[0]), b=b, examples=n,
                      positives=pos, classifier=classifier)
     if classifier == "naive-bayes":
-        from sklearn.naive_bayes import BernoulliNB
+        weights = None if class_weight is None else class_weights(yf, class_weight)
+        if engine == "sklearn":
+            w, b = _fit_nb_sklearn(x, yf, weights)
+        else:
+            w, b = _fit_nb(x, yf, weights)
+        return Model("linear", 0.0, w=w, b=b, examples=n, positives=pos, classifier=classifier,
+                     log_odds=True)
+    import sklearn
+    from sklearn.tree import DecisionTreeClassifier
 
-        est = BernoulliNB(alpha=1.0)
-        sw = None
-        if class_weight is not None:
-            sw = class_weights(yf, class_weight)[y.astype(np.intp)]
-        est.fit(x, yf, sample_weight=sw)
-    else:
-        from sklearn.tree import DecisionTreeClassifier
-
-        est = DecisionTreeClassifier(criterion="entropy", min_samples_leaf=2, random_state=0,
-                                     class_weight=class_weight)
-        est.fit(x, yf)
+    est = DecisionTreeClassifier(criterion="entropy", min_samples_leaf=2, random_state=0,
+                                 class_weight=class_weight)
+    # Inputs are exact 0/1 values: skipping sklearn's per-call validation halves the cost.
+    with sklearn.config_context(skip_parameter_validation=True, assume_finite=True):
+        est.fit(np.asarray(x, dtype=np.float32), yf, check_input=False)
     return Model("proba", threshold, estimator=est, examples=n, positives=pos,
                  classifier=classifier)
 

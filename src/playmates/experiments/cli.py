@@ -1,0 +1,123 @@
+"""``playmates experiment``: the paper's simulation study from the command line.
+
+    playmates experiment fig6 --reps 200 --seed 1 --out results/
+    playmates experiment all --out results/          # every figure, table and the claims
+    playmates experiment claims --variant both       # verdicts under both readings of Table 6
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from playmates.domain import DomainError
+from playmates.experiments import suite
+
+log = logging.getLogger("playmates.experiments")
+
+COMMANDS = {
+    **{e: suite.DESCRIPTIONS[e] for e in suite.EXPERIMENTS},
+    "table5": suite.DESCRIPTIONS["table5"],
+    "ttests": suite.DESCRIPTIONS["ttests"],
+    "claims": "run what the claims need and print every claim with HOLDS / PARTLY / DOES NOT HOLD",
+    "all": "every figure and table, results.json and the claims report, both readings",
+}
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, not {value}")
+    return value
+
+
+def register(subparsers) -> None:
+    """Add ``experiment`` and its subcommands to the ``playmates`` parser."""
+    parser = subparsers.add_parser(
+        "experiment", help="the paper's simulation study: figures, tables, claims",
+        description="Reproduce the simulation study of Cakmak et al. (Sects. 3-5, 7): "
+                    "figures as PNG, results.json (one record per condition), statistics and "
+                    "the claims report. Results depend only on --seed and --reps.")
+    sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
+    for name, help_text in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument("--reps", type=_positive, default=200,
+                       help="repetitions per condition (paper: 200; default %(default)s)")
+        p.add_argument("--seed", type=int, default=1, help="base seed (default %(default)s)")
+        p.add_argument("--out", type=Path, default=Path("results"),
+                       help="output folder for PNGs, results.json, claims.txt "
+                            "(default %(default)s)")
+        p.add_argument("--processes", type=_positive, default=None,
+                       help="worker processes (default: every core this process may use)")
+        default_variant = "both" if name in ("all", "claims") else "table6"
+        p.add_argument("--variant", choices=suite.VARIANT_CHOICES, default=default_variant,
+                       help="reading of Table 6: table6 (literal), text (Sects. 4.1, 5.3.5), "
+                            "or both (default %(default)s)")
+        p.add_argument("--partner-data", action="store_true",
+                       help="also train on the partner's observed interactions (default: the "
+                            "learner's own interactions only, as in the paper)")
+        p.add_argument("--no-progress", action="store_true", help="no progress bar")
+        p.set_defaults(func=run)
+
+
+def _variants(text: str) -> tuple[str, ...]:
+    return ("table6", "text") if text == "both" else (text,)
+
+
+def _print_tables(study, out) -> None:
+    w = out.write
+    for a in study.anova:
+        if a["experiment"] == "table5":
+            w(f"Table 5 [{a['variant']}] {a['sweep']:7s} {a['strategy']:14s} "
+              f"F({a['df_between']}, {a['df_within']}) = {a['F']:8.2f}, p = {a['p']:.3g}\n")
+    for t in study.ttests:
+        w(f"t-test [{t['variant']}] {t['experiment']} {t['sweep']:7s} {t['environment']:5s} "
+          f"{t['blind']} {t['blind_mean']:.2f} vs {t['goal']} {t['goal_mean']:.2f}: "
+          f"t = {t['t']:.2f}, p = {t['p']:.3g} {t['stars']}\n")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run one subcommand of ``playmates experiment``."""
+    from playmates.experiments import claims, plots
+    from playmates.experiments.study import Study
+
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    name = args.experiment
+    experiments = suite.ALIASES.get(name, (name,))
+    variants = _variants(args.variant)
+    out: Path = args.out
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DomainError(f"cannot create --out folder {out}: {exc}") from None
+    study = Study(experiments, variants, args.reps, args.seed, args.processes,
+                  progress=not args.no_progress, partner_in_training=args.partner_data)
+    log.info("%s: %d conditions x %d repetitions, reading(s) %s", name,
+             len(study.conditions()), args.reps, "/".join(variants))
+    study.run()
+    log.info("played in %.1f s", study.seconds)
+    for path in plots.draw(study, out):
+        log.info("wrote %s", path)
+    if name in ("table5", "ttests", "all"):
+        _print_tables(study, sys.stdout)
+    if name == "table8" or name == "all":
+        for r in study.records:
+            if r["experiment"] == "table8":
+                print(f"Table 8 [{r['variant']}] {r['environment']:12s} {r['strategy']:22s} "
+                      f"recall {r['recall_mean']:.2f} (sd {r['recall_sd']:.2f}, {r['reps']} reps)")
+    path = study.write_json(out / "results.json")
+    log.info("wrote %s (%d records)", path, len(study.records))
+    if name in ("claims", "all"):
+        verdicts = [c for v in variants for c in claims.evaluate(study, v)]
+        text = claims.report(verdicts)
+        print(text)
+        (out / "claims.txt").write_text(text.lstrip() + "\n")
+        (out / "claims.json").write_text(json.dumps(verdicts, indent=1))
+        log.info("wrote %s", out / "claims.txt")
+    return 0

@@ -1,0 +1,263 @@
+"""Conditions, seeds and the fast, vectorised simulation of a condition's repetitions.
+
+A :class:`Condition` is one cell of the study: an environment, a strategy, a partner, a variant
+of Table 6, outcome noise, the numbers of interactions after which the learner is trained and
+evaluated, and the classifiers. :func:`run_condition` plays all repetitions of a condition at
+once: the saliencies of the R repetitions are one (R, n_values) array moved by the same
+functions the per-interaction API uses (playmates.attention, playmates.strategies,
+playmates.partner), then every repetition's training set is fitted with
+:func:`playmates.learner.fit_model` and scored by playmates.metrics.
+
+Randomness: each repetition has three generators (learner, partner, world) seeded from
+``SeedSequence(seed, spawn_key=(condition key, repetition))``. The condition key leaves out the
+variant, the noise level, the classifier and whether partner data is trained, so those
+comparisons are paired (common random numbers), and a result never depends on how the
+repetitions were split over processes. Every step consumes a fixed count of numbers from each
+generator (see playmates.attention.selection_draws, playmates.strategies.update_draws,
+playmates.partner.PARTNER_DRAWS, one per outcome), which is why the reference loop in
+playmates.experiments.reference reproduces this module's results exactly.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import asdict, dataclass, field, replace
+from functools import lru_cache
+
+import numpy as np
+
+from playmates.attention import select_actions, select_objects, selection_draws
+from playmates.domain import (
+    Domain,
+    DomainError,
+    Environment,
+    physical_domain,
+    physical_environment,
+    study_domain,
+    study_environment,
+)
+from playmates.learner import fit_model
+from playmates.metrics import evaluate
+from playmates.partner import PARTNER_DRAWS, PartnerBehaviour, choose_batch
+from playmates.strategies import SOCIAL, STRATEGIES, TABLE6, VARIANTS, update_batch, update_draws
+
+__all__ = ["Condition", "ConditionResult", "run_condition", "rep_generators", "systematic",
+           "get_domain", "get_environment", "METRICS"]
+
+METRICS = ("recall", "accuracy", "precision", "correct_decision")
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One cell of the study (see the module docstring)."""
+
+    strategy: str
+    objects: str = "25%"
+    actions: str = "25%"
+    partner: str | None = None
+    variant: str = "table6"
+    noise: float = 0.0
+    checkpoints: tuple[int, ...] = (28,)
+    classifiers: tuple[str, ...] = ("svm",)
+    partner_in_training: bool = False
+    domain: str = "study"
+    setting: str | None = None
+    shared_distance: bool = False
+    class_weight: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.strategy not in STRATEGIES:
+            raise DomainError(f"unknown strategy {self.strategy!r}")
+        if self.variant not in VARIANTS:
+            raise DomainError(f"unknown variant {self.variant!r}; choose {', '.join(VARIANTS)}")
+        if self.strategy in SOCIAL and self.partner is None:
+            raise DomainError(f"social strategy {self.strategy!r} needs a partner behaviour")
+        if not self.checkpoints or min(self.checkpoints) < 1:
+            raise DomainError(f"checkpoints must be positive interaction counts: {self.checkpoints}")
+        if tuple(sorted(set(self.checkpoints))) != tuple(self.checkpoints):
+            raise DomainError(f"checkpoints must increase: {self.checkpoints}")
+
+    @property
+    def social(self) -> bool:
+        return self.strategy in SOCIAL
+
+    def key(self) -> int:
+        """The seed key: what the random streams of this condition's repetitions depend on."""
+        text = "|".join(str(v) for v in (self.domain, self.setting, self.objects, self.actions,
+                                         self.strategy, self.partner if self.social else None,
+                                         self.shared_distance))
+        return zlib.crc32(text.encode())
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["checkpoints"] = list(self.checkpoints)
+        d["classifiers"] = list(self.classifiers)
+        return d
+
+
+def variant_matters(strategy: str) -> bool:
+    """True if Table 6's two readings differ for ``strategy``."""
+    return strategy == "goal-directed" or "goal-partner" in TABLE6[strategy]
+
+
+@lru_cache(maxsize=None)
+def get_domain(name: str, shared_distance: bool = False) -> Domain:
+    if name == "study":
+        return study_domain(shared_distance)
+    if name == "physical":
+        return physical_domain(shared_distance)
+    raise DomainError(f"unknown domain {name!r}; 'study' or 'physical'")
+
+
+@lru_cache(maxsize=None)
+def _environment(domain: str, setting: str | None, objects: str, actions: str,
+                 shared_distance: bool) -> Environment:
+    dom = get_domain(domain, shared_distance)
+    if domain == "physical":
+        return physical_environment(setting or "act50-obj50", domain=dom)
+    return study_environment(objects, actions, domain=dom)
+
+
+def get_environment(cond: Condition) -> Environment:
+    """The (noise-free) environment of a condition."""
+    return _environment(cond.domain, cond.setting, cond.objects, cond.actions, cond.shared_distance)
+
+
+def rep_generators(seed: int, cond: Condition, rep: int) -> tuple[np.random.Generator, ...]:
+    """(learner, partner, world) generators of repetition ``rep`` of ``cond``."""
+    ss = np.random.SeedSequence(int(seed), spawn_key=(cond.key(), int(rep)))
+    return tuple(np.random.default_rng(s) for s in ss.spawn(3))
+
+
+@dataclass
+class ConditionResult:
+    """Per-repetition metrics of a condition: ``metrics[classifier][metric]`` is (checkpoints, R)."""
+
+    condition: Condition
+    reps: range
+    metrics: dict[str, dict[str, np.ndarray]]
+    positives: np.ndarray  # (checkpoints, R) sound examples in the training set
+    extra: dict = field(default_factory=dict)
+
+    def merge(self, other: "ConditionResult") -> "ConditionResult":
+        """Join two blocks of repetitions of the same condition (in repetition order)."""
+        a, b = (self, other) if self.reps.start < other.reps.start else (other, self)
+        if a.reps.stop != b.reps.start:
+            raise DomainError("repetition blocks do not join")
+        metrics = {c: {m: np.concatenate([a.metrics[c][m], b.metrics[c][m]], axis=1)
+                       for m in a.metrics[c]} for c in a.metrics}
+        return ConditionResult(a.condition, range(a.reps.start, b.reps.stop), metrics,
+                               np.concatenate([a.positives, b.positives], axis=1))
+
+
+def simulate(cond: Condition, seed: int, reps: range) -> dict[str, np.ndarray]:
+    """Play repetitions ``reps`` of ``cond``; return (R, T) arrays of what happened."""
+    dom = get_domain(cond.domain, cond.shared_distance)
+    env = get_environment(cond)
+    n_reps, horizon = len(reps), max(cond.checkpoints)
+    k_sel, k_upd = selection_draws(dom), update_draws(dom)
+    gens = [rep_generators(seed, cond, r) for r in reps]
+    init = np.stack([g[0].random(dom.n_values) for g in gens]).reshape(n_reps, dom.n_values)
+    lu = np.stack([g[0].random((horizon, k_sel + k_upd)) for g in gens]).reshape(
+        n_reps, horizon, k_sel + k_upd)
+    social = cond.social
+    wu = np.stack([g[2].random((horizon, 2 if social else 1)) for g in gens]).reshape(
+        n_reps, horizon, 2 if social else 1)
+    if social:
+        partner = PartnerBehaviour(cond.partner)
+        pools = partner.check(env)
+        pu = np.stack([g[1].random((horizon, PARTNER_DRAWS)) for g in gens]).reshape(
+            n_reps, horizon, PARTNER_DRAWS)
+    out = {k: np.zeros((n_reps, horizon), dtype=np.intp) for k in ("obj", "act", "pobj", "pact", "kind")}
+    out["sound"] = np.zeros((n_reps, horizon), bool)
+    out["psound"] = np.zeros((n_reps, horizon), bool)
+    sal = init
+    n_obj = dom.n_objects
+    for t in range(horizon):
+        keys = lu[:, t, :k_sel]
+        o = select_objects(sal, dom, keys[:, :n_obj])
+        a = select_actions(sal, dom, keys[:, n_obj:])
+        s = env.truth[o, a] != (wu[:, t, 0] < cond.noise)
+        partner_obs = None
+        if social:
+            kind, po, pa = choose_batch(partner.cumulative, pools, pu[:, t])
+            ps = env.truth[po, pa] != (wu[:, t, 1] < cond.noise)
+            partner_obs = (po, pa, ps)
+            out["pobj"][:, t], out["pact"][:, t], out["psound"][:, t], out["kind"][:, t] = po, pa, ps, kind
+        sal = update_batch(sal, dom, cond.strategy, lu[:, t, k_sel:], own=(o, a, s),
+                           partner=partner_obs, variant=cond.variant)
+        out["obj"][:, t], out["act"][:, t], out["sound"][:, t] = o, a, s
+    return out
+
+
+def training_rows(cond: Condition, episode: dict[str, np.ndarray], r: int, n: int
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(objects, actions, sounds) of repetition ``r``'s training set after ``n`` interactions.
+
+    The learner's own interactions; with ``partner_in_training`` each followed by the partner
+    interaction observed right after it (the order the learner node receives them in).
+    """
+    o, a, s = episode["obj"][r, :n], episode["act"][r, :n], episode["sound"][r, :n]
+    if not cond.partner_in_training or not cond.social:
+        return o, a, s
+    po, pa, ps = episode["pobj"][r, :n], episode["pact"][r, :n], episode["psound"][r, :n]
+    return (np.stack([o, po], 1).ravel(), np.stack([a, pa], 1).ravel(),
+            np.stack([s, ps], 1).ravel())
+
+
+def run_condition(cond: Condition, seed: int, reps: range) -> ConditionResult:
+    """Simulate and evaluate repetitions ``reps`` of ``cond`` the fast way."""
+    dom = get_domain(cond.domain, cond.shared_distance)
+    truth = get_environment(cond).truth.ravel()
+    episode = simulate(cond, seed, reps)
+    n_reps, n_cp = len(reps), len(cond.checkpoints)
+    metrics = {c: {m: np.zeros((n_cp, n_reps)) for m in METRICS} for c in cond.classifiers}
+    positives = np.zeros((n_cp, n_reps), dtype=np.intp)
+    for ci, n in enumerate(cond.checkpoints):
+        for clf in cond.classifiers:
+            scores = np.zeros((n_reps, len(truth)))
+            thresholds = np.zeros(n_reps)
+            for r in range(n_reps):
+                o, a, y = training_rows(cond, episode, r, n)
+                model = fit_model(dom.encode_indices(o, a), y, clf, cond.class_weight)
+                scores[r] = model.scores(dom.pairs_x)
+                thresholds[r] = model.threshold
+                positives[ci, r] = int(y.sum())
+            if (thresholds != thresholds[0]).any():
+                raise DomainError(f"classifier {clf!r} changed its threshold between fits")
+            res = evaluate(scores, truth, thresholds[0])
+            for m in METRICS:
+                metrics[clf][m][ci] = res[m]
+    return ConditionResult(cond, reps, metrics, positives)
+
+
+def systematic(objects: str, actions: str, seed: int, folds: int = 20,
+               classifier: str = "svm", domain: str = "study") -> dict[str, float]:
+    """Sect. 4.2.1: the systematic data set (every pair once), ``folds``-fold cross-validation.
+
+    Stratified folds, predictions pooled over the folds (as WEKA reports a cross-validation).
+    correct_decision is that of a model trained on the whole systematic set.
+    """
+    from sklearn.model_selection import StratifiedKFold
+
+    dom = get_domain(domain)
+    env = _environment(domain, None, objects, actions, False)
+    x, y = dom.pairs_x, env.truth.ravel()
+    key = zlib.crc32(f"systematic|{domain}|{objects}|{actions}".encode())
+    rs = int(np.random.SeedSequence(int(seed), spawn_key=(key,)).generate_state(1)[0])
+    predicted = np.zeros(len(y), bool)
+    import warnings
+
+    warnings.filterwarnings("ignore", "The least populated class", UserWarning)
+    for train, test in StratifiedKFold(folds, shuffle=True, random_state=rs).split(x, y):
+        model = fit_model(x[train], y[train], classifier)
+        predicted[test] = model.predict(x[test])
+    full = fit_model(x, y, classifier)
+    res = evaluate(np.where(predicted, 1.0, -1.0), y, 0.0)
+    decision = evaluate(full.scores(x), y, full.threshold)["correct_decision"]
+    return {"recall": float(res["recall"]), "accuracy": float(res["accuracy"]),
+            "precision": float(res["precision"]), "correct_decision": float(decision)}
+
+
+def with_checkpoints(cond: Condition, checkpoints: tuple[int, ...]) -> Condition:
+    return replace(cond, checkpoints=tuple(checkpoints))

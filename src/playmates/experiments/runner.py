@@ -1,0 +1,90 @@
+"""Play a list of conditions over several processes, with a progress bar.
+
+Work is cut into blocks of repetitions; a block's results depend only on (seed, condition,
+repetitions), so the number of processes and the block size never change a result.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import os
+import time
+
+from playmates.domain import STUDY_PERCENTAGES
+from playmates.experiments.core import Condition, ConditionResult, run_condition, systematic
+
+__all__ = ["run", "run_systematic", "default_processes"]
+
+log = logging.getLogger(__name__)
+
+BLOCK = 50  # repetitions per task: small enough to balance two cores, large enough to vectorise
+
+
+def default_processes() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def _cost(cond: Condition, n_reps: int) -> float:
+    weight = sum(1.0 if c == "svm" else 4.0 for c in cond.classifiers)
+    return n_reps * (len(cond.checkpoints) * weight + 0.05 * max(cond.checkpoints))
+
+
+def _task(args: tuple[Condition, int, int, int]) -> tuple[Condition, ConditionResult]:
+    cond, seed, start, stop = args
+    return cond, run_condition(cond, seed, range(start, stop))
+
+
+def _systematic_task(args: tuple[str, str, int]) -> tuple[tuple[str, str], dict]:
+    objs, acts, seed = args
+    return (objs, acts), systematic(objs, acts, seed)
+
+
+def _progress(total: int, desc: str, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="task", disable=not enabled, leave=False)
+
+
+def run(conditions: list[Condition], seed: int, reps: int, processes: int | None = None,
+        progress: bool = True, block: int = BLOCK) -> dict[Condition, ConditionResult]:
+    """Play ``reps`` repetitions of every condition; returns results keyed by condition."""
+    processes = processes or default_processes()
+    tasks = [(c, seed, s, min(s + block, reps)) for c in conditions for s in range(0, reps, block)]
+    tasks.sort(key=lambda t: -_cost(t[0], t[3] - t[2]))  # longest first balances the pool
+    parts: dict[Condition, list[ConditionResult]] = {}
+    t0 = time.perf_counter()
+    with _progress(len(tasks), "conditions", progress) as bar:
+        if processes == 1:
+            results = map(_task, tasks)
+            for cond, res in results:
+                parts.setdefault(cond, []).append(res)
+                bar.update()
+        else:
+            ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+            with ctx.Pool(processes) as pool:
+                for cond, res in pool.imap_unordered(_task, tasks):
+                    parts.setdefault(cond, []).append(res)
+                    bar.update()
+    out = {}
+    for cond, blocks in parts.items():
+        blocks.sort(key=lambda r: r.reps.start)
+        merged = blocks[0]
+        for b in blocks[1:]:
+            merged = merged.merge(b)
+        out[cond] = merged
+    log.info("played %d conditions x %d repetitions in %.1f s on %d processes",
+             len(conditions), reps, time.perf_counter() - t0, processes)
+    return out
+
+
+def run_systematic(seed: int, processes: int | None = None) -> dict[tuple[str, str], dict]:
+    """Sect. 4.2.1's systematic data set in the 11 environments of the two sweeps."""
+    envs = sorted({(p, "25%") for p in STUDY_PERCENTAGES} | {("25%", p) for p in STUDY_PERCENTAGES})
+    args = [(o, a, seed) for o, a in envs]
+    processes = processes or default_processes()
+    if processes == 1:
+        return dict(map(_systematic_task, args))
+    ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+    with ctx.Pool(processes) as pool:
+        return dict(pool.map(_systematic_task, args))

@@ -1,0 +1,178 @@
+"""A study run: the experiments asked for, played, with records and statistics, as JSON.
+
+:class:`Study` is what the CLI, the claims and the benchmark use: it plans the conditions of
+the requested experiments (both readings of Table 6 if asked), plays them with
+playmates.experiments.runner, and derives records (one per condition, interaction count and
+classifier), the systematic set's cross-validation, the ANOVA tables and the t-tests.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+from pathlib import Path
+
+import numpy as np
+
+from playmates.domain import DomainError, STUDY_PERCENTAGES
+from playmates.experiments import runner, suite
+from playmates.experiments.core import Condition, ConditionResult
+from playmates.experiments.stats import anova_table, ttest_table
+from playmates.strategies import NON_SOCIAL, SOCIAL
+
+__all__ = ["Study"]
+
+log = logging.getLogger(__name__)
+
+
+class Study:
+    """Experiments x readings of Table 6, played with ``reps`` repetitions from ``seed``."""
+
+    def __init__(self, experiments: tuple[str, ...], variants: tuple[str, ...] = ("table6",),
+                 reps: int = 200, seed: int = 1, processes: int | None = None,
+                 progress: bool = True, partner_in_training: bool = False) -> None:
+        for e in experiments:
+            if e not in suite.EXPERIMENTS:
+                raise DomainError(
+                    f"unknown experiment {e!r}; choose one of {', '.join(suite.EXPERIMENTS)}")
+        if reps < 2:
+            raise DomainError(f"--reps must be at least 2 (statistics need a spread), not {reps}")
+        self.experiments = tuple(experiments)
+        self.variants = tuple(variants)
+        self.reps, self.seed = int(reps), int(seed)
+        self.processes, self.progress = processes, progress
+        extra = {"partner_in_training": True} if partner_in_training else {}
+        self.partner_in_training = partner_in_training
+        self.items: list[suite.Item] = []
+        for e in self.experiments:
+            self.items += suite.items(e, self.variants, **extra)
+        self.results: dict[Condition, ConditionResult] = {}
+        self.systematic: dict[tuple[str, str], dict] = {}
+        self.records: list[dict] = []
+        self.anova: list[dict] = []
+        self.ttests: list[dict] = []
+        self.seconds = 0.0
+
+    # -- running ---------------------------------------------------------------------------
+    def conditions(self) -> list[Condition]:
+        return suite.plan(self.items)
+
+    def run(self) -> "Study":
+        t0 = time.perf_counter()
+        played = runner.run(self.conditions(), self.seed, self.reps, self.processes,
+                            self.progress)
+        self.results = suite.lookup(list(played.values()))
+        if "fig3" in self.experiments:
+            self.systematic = runner.run_systematic(self.seed, self.processes)
+        self.seconds = time.perf_counter() - t0
+        self.derive()
+        return self
+
+    def derive(self) -> None:
+        self.records = suite.records(self.items, self.results, self.seed)
+        for (objs, acts), m in sorted(self.systematic.items()):
+            for sweep in ("objects", "actions"):
+                if (sweep == "objects" and acts != "25%") or (sweep == "actions" and objs != "25%"):
+                    continue
+                for variant in self.variants:
+                    self.records.append({
+                        "experiment": "fig3", "sweep": sweep,
+                        "environment": objs if sweep == "objects" else acts,
+                        "objects_percent": objs, "actions_percent": acts, "domain": "study",
+                        "strategy": "systematic", "partner": None, "variant": variant,
+                        "played_variant": "table6", "classifier": "svm", "noise": 0.0,
+                        "partner_in_training": False, "interactions": 576, "reps": 1,
+                        "folds": 20, "seed": self.seed, "recall_mean": m["recall"],
+                        "recall_sd": 0.0, "accuracy_mean": m["accuracy"], "accuracy_sd": 0.0,
+                        "precision_mean": m["precision"],
+                        "correct_decision_mean": m["correct_decision"],
+                        "positives_mean": float("nan")})
+        self.anova, self.ttests = [], []
+        for v in self.variants:
+            if self.has("fig3"):
+                self.anova += anova_table(
+                    lambda sw, p, s: self.values("fig3", sw, p, s, v), "table5",
+                    ("objects", "actions"), NON_SOCIAL, lambda sw, s: None, v)
+            for fig, name in suite.FIGURE_PARTNERS.items():
+                if not self.has(fig):
+                    continue
+                partner_of = (lambda sw, s, n=name: f"focused-{sw}" if n == "focused" else n)
+                self.anova += anova_table(
+                    lambda sw, p, s, f=fig: self.values(f, sw, p, s, v), fig,
+                    ("objects", "actions"), SOCIAL, partner_of, v)
+                self.ttests += ttest_table(
+                    lambda sw, p, s, f=fig: self.values(f, sw, p, s, v), fig,
+                    ("objects", "actions"), partner_of, v)
+
+    def has(self, experiment: str) -> bool:
+        return any(i.experiment == experiment for i in self.items)
+
+    # -- reading ---------------------------------------------------------------------------
+    def item(self, experiment: str, sweep: str | None, environment: str, strategy: str,
+             variant: str, noise: float = 0.0) -> suite.Item:
+        if getattr(self, "_index", None) is None:
+            self._index = {(i.experiment, i.sweep, i.environment, i.condition.strategy, i.variant,
+                            i.condition.noise): i for i in self.items}
+        found = self._index.get((experiment, sweep, environment, strategy, variant, noise))
+        if found is not None:
+            return found
+        raise DomainError(f"this study has no {experiment} {sweep} {environment} {strategy} "
+                          f"{variant} noise={noise}; run the experiment first")
+
+    def values(self, experiment: str, sweep: str | None, environment: str, strategy: str,
+               variant: str = "table6", metric: str = "recall", interactions: int = 28,
+               classifier: str = "svm", noise: float = 0.0) -> np.ndarray:
+        """Per-repetition ``metric`` of one cell."""
+        it = self.item(experiment, sweep, environment, strategy, variant, noise)
+        return suite.per_rep(self.items, self.results, metric, it, interactions, classifier)
+
+    def mean(self, *args, **kw) -> float:
+        return float(np.mean(self.values(*args, **kw)))
+
+    def sweep_means(self, experiment: str, sweep: str, strategy: str, variant: str = "table6",
+                    metric: str = "recall", **kw) -> np.ndarray:
+        """Means over the six environments of a sweep, frequent to rare."""
+        return np.array([self.mean(experiment, sweep, p, strategy, variant, metric, **kw)
+                         for p in STUDY_PERCENTAGES])
+
+    def curve(self, experiment: str, environment: str, strategy: str, variant: str = "table6",
+              noise: float = 0.0, metric: str = "recall") -> tuple[tuple[int, ...], np.ndarray]:
+        it = self.item(experiment, None, environment, strategy, variant, noise)
+        return it.report, np.array([self.mean(experiment, None, environment, strategy, variant,
+                                              metric, n, noise=noise) for n in it.report])
+
+    # -- output ----------------------------------------------------------------------------
+    def to_json(self) -> dict:
+        return {
+            "meta": {"seed": self.seed, "reps": self.reps, "variants": list(self.variants),
+                     "experiments": list(self.experiments), "seconds": round(self.seconds, 2),
+                     "partner_in_training": self.partner_in_training,
+                     "paper": "Cakmak, DePalma, Arriaga, Thomaz: Exploiting social partners "
+                              "in robot learning (Autonomous Robots 2010)"},
+            "records": self.records, "anova": self.anova, "ttests": self.ttests,
+        }
+
+    def write_json(self, path: Path) -> Path:
+        """Write results.json, keeping records of other experiments already in the file."""
+        path = Path(path)
+        data = self.to_json()
+        if path.exists():
+            try:
+                old = json.loads(path.read_text())
+            except (OSError, ValueError) as exc:
+                raise DomainError(f"{path} exists but is not readable JSON ({exc}); move it away "
+                                  "or choose another --out") from None
+            mine = set(self.experiments) | {"table5"}
+            keep = [r for r in old.get("records", []) if r.get("experiment") not in mine]
+            data["records"] = keep + data["records"]
+            for key in ("anova", "ttests"):
+                names = {r["experiment"] for r in data[key]}
+                data[key] = [r for r in old.get(key, []) if r.get("experiment") not in names] + data[key]
+            data["meta"]["experiments"] = sorted(set(old.get("meta", {}).get("experiments", []))
+                                                 | set(self.experiments))
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(data, indent=1))
+        tmp.replace(path)
+        return path
