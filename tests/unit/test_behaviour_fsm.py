@@ -284,3 +284,12 @@ def test_lost_odometry_on_the_way_home_is_retried_then_aborts_but_keeps_the_reco
     assert rig.fsm.state == "failed" and "gave up" in failures[1].detail
     # The interaction happened and was recorded before the way home failed: it is not lost.
     assert [r["sequence"] for r in rig.records()] == [1] and rig.fsm.unacked
+
+
+def test_a_slow_action_keeps_the_window_open_until_the_arm_is_done():
+    rig = make_rig(learner_role("random"), budget=1, outcome_window=2.0)
+    rig.arm_delay = 5.0  # the arm reports DONE 5 s after the action started
+    rig.sounds = lambda cmd: [4.5]  # the strike comes late, but before DONE
+    rig.start()
+    rig.run_until(finished(rig))
+    assert [r["sound"] for r in rig.records()] == [True]

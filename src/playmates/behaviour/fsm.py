@@ -458,7 +458,9 @@ class Behaviour:
         attempt = self.attempt
         assert attempt is not None
         start = attempt.action_started
-        end = start + self.settings.outcome_window
+        # The window covers the action however long the arm takes: a slow poke may strike after
+        # outcome_window, but never after the arm reported DONE.
+        end = max(start + self.settings.outcome_window, attempt.arm_done_at or start)
         if now < end + self.settings.outcome_grace:
             return
         heard = [e for e in self.sounds if start <= e.onset <= end]
