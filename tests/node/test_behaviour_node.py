@@ -174,3 +174,16 @@ def test_one_learner_interaction_over_dds_then_acknowledged_then_resumed_after_a
             assert again.count_lines("resumed session: 1 interactions done") == 1
     finally:
         robot.close()
+
+
+def test_bad_parameters_stop_the_node_with_a_message_naming_the_fix(tmp_path):
+    cases = [
+        (("-p", "role:=partner", "-p", "partner:=jimmy"), "needs 'environment'"),
+        (("-p", "strategy:=curiosity"), "strategy 'curiosity' is not one of"),
+        (("-p", "strategy:=emulation"), "set parameter 'partner'"),
+    ]
+    for extra, message in cases:
+        with start_node("behaviour", "-r", "__ns:=/jenny", "-p", f"state_file:={tmp_path / 's.json'}", *extra,
+                        name="behaviour-bad") as node:
+            assert node.wait_exit(15) != 0
+            assert message in node.output, node.output
