@@ -82,6 +82,25 @@ def test_install_space_has_the_ament_layout(workspace):
     assert installed == modules
 
 
+def test_symlink_install_links_resolve(tmp_path):
+    # --symlink-install (docs/packaging.md, on a robot) links every installed file back to the
+    # sources; a link built from a path relative to the wrong folder would dangle.
+    done = subprocess.run(
+        [colcon(), "--log-base", str(tmp_path / "log"), "build", "--symlink-install",
+         "--build-base", str(tmp_path / "build"), "--install-base", str(tmp_path / "install"),
+         "--base-paths", str(ROS_PKG)],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-4000:]
+    share = tmp_path / "install/playmates_ros/share/playmates_ros"
+    links = [p for p in share.rglob("*") if p.is_symlink()]
+    assert links, "--symlink-install made no links"
+    dangling = [str(p.relative_to(share)) for p in links if not p.exists()]
+    assert not dangling, f"dangling links in share/playmates_ros: {dangling}"
+    assert (share / "hw/jimmy.yaml").resolve() == (ROOT / "hw/jimmy.yaml").resolve()
+    assert (share / "launch/graph.launch.py").resolve() == (ROS_PKG / "launch/graph.launch.py").resolve()
+
+
 def test_every_node_is_an_executable_where_ros2_run_looks(workspace):
     nodes = declared_nodes(workspace)
     assert nodes, "no console scripts were installed"

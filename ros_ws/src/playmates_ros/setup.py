@@ -28,30 +28,28 @@ NODES = (
 )
 
 HERE = Path(__file__).resolve().parent
-#: hw/ lives at the repository root (servo ids, poses, colour templates, playground layout);
-#: installing it into the share directory lets an installed workspace run without the clone.
-HW = HERE.parent.parent.parent / "hw"
 
 
 def share_tree(source: Path, target: str) -> list[tuple[str, list[str]]]:
     """data_files entries that install every file under ``source`` into share/<pkg>/<target>/.
 
     setuptools installs data_files one directory at a time, so the tree is walked here to keep
-    sub-folders (graphs/sim/..., config/jimmy/...). Paths are relative to this file, as
-    setuptools requires; a missing folder installs nothing.
+    sub-folders (graphs/sim/..., config/jimmy/...); a missing folder installs nothing. Paths are
+    relative to this folder, as colcon and setuptools require.
     """
     entries: list[tuple[str, list[str]]] = []
     if not source.is_dir():
         return entries
-    for folder, dirs, files in os.walk(source):
+    # followlinks and the lexical relpath: hw is a symlink, and its files must keep its name.
+    for folder, dirs, files in os.walk(source, followlinks=True):
         dirs[:] = sorted(d for d in dirs if not d.startswith((".", "__pycache__")))
         wanted = sorted(f for f in files if not f.startswith(".") and not f.endswith((".pyc", "~")))
         if not wanted:
             continue
-        rel = Path(folder).relative_to(source)
-        destination = Path("share") / package_name / target / rel
-        sources = [os.path.relpath(Path(folder) / f, HERE) for f in wanted]
-        entries.append((destination.as_posix(), sources))
+        rel = os.path.relpath(folder, source)
+        destination = (Path("share") / package_name / target / rel).as_posix()  # pathlib drops "."
+        sources = [os.path.relpath(os.path.join(folder, f), HERE) for f in wanted]
+        entries.append((destination, sources))
     return entries
 
 
@@ -61,7 +59,9 @@ data_files = [
     *share_tree(HERE / "launch", "launch"),
     *share_tree(HERE / "graphs", "graphs"),
     *share_tree(HERE / "config", "config"),
-    *share_tree(HW, "hw"),
+    # hw/ (servo ids, poses, colour templates, playground layout) is the repository's; the hw
+    # symlink brings it in, so an installed workspace finds it without the clone.
+    *share_tree(HERE / "hw", "hw"),
 ]
 
 setup(
