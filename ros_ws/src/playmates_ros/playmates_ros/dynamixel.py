@@ -1,0 +1,144 @@
+"""dynamixel: the robot's servos on one protocol-1.0 bus (playmates.dynamixel.RobotDriver).
+
+Subscribes arm/action (playmates_msgs/ArmAction) and cmd_vel (geometry_msgs/Twist); publishes
+joint_states (sensor_msgs/JointState, rad), arm/status (playmates_msgs/ArmStatus), odom
+(nav_msgs/Odometry, dead reckoning from the wheels' present speeds) and /diagnostics
+(diagnostic_msgs/DiagnosticArray, one status per servo). Parameters: ``robot`` (hw/<robot>.yaml
+or a path), ``port`` (overrides the yaml's bus.port: a /dev/ttyUSB* device or the simulated
+pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``,
+``base_frame``. All servo work happens in the control timer.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any
+
+from playmates.dynamixel import DynamixelError, RobotDriver, load_robot
+from playmates_ros.ros import Node, QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data, run
+
+ArmAction = get_message("playmates_msgs/msg/ArmAction")
+ArmStatus = get_message("playmates_msgs/msg/ArmStatus")
+JointState = get_message("sensor_msgs/msg/JointState")
+Odometry = get_message("nav_msgs/msg/Odometry")
+Twist = get_message("geometry_msgs/msg/Twist")
+DiagnosticArray = get_message("diagnostic_msgs/msg/DiagnosticArray")
+DiagnosticStatus = get_message("diagnostic_msgs/msg/DiagnosticStatus")
+KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class DynamixelNode(Node):
+    """arm/action + cmd_vel -> servos -> joint_states, arm/status, odom, /diagnostics."""
+
+    def __init__(self) -> None:
+        super().__init__("dynamixel")
+        robot_name = self.declare_parameter("robot", "jimmy").value
+        port = self.declare_parameter("port", "").value
+        rate = float(self.declare_parameter("rate", 20.0).value)
+        diag_rate = float(self.declare_parameter("diagnostics_rate", 1.0).value)
+        self.odom_frame = self.declare_parameter("odom_frame", "odom").value
+        self.base_frame = self.declare_parameter("base_frame", "base_link").value
+        if not 0 < rate <= 200 or not 0 < diag_rate <= rate:
+            raise DynamixelError(f"rate {rate} must be in (0, 200] Hz and diagnostics_rate {diag_rate} in (0, rate]")
+        self.robot = load_robot(robot_name)
+        self.driver = RobotDriver.open(self.robot, port or None)
+        missing = self.driver.start()
+        where = self.driver.bus.port.port_name
+        if missing:
+            self.get_logger().error(f"servos not answering on {where}: {', '.join(missing)}; running without them")
+        self.status_pub = self.create_publisher(ArmStatus, "arm/status", RELIABLE)
+        self.joints_pub = self.create_publisher(JointState, "joint_states", qos_profile_sensor_data)
+        self.odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_subscription(ArmAction, "arm/action", self.on_action, RELIABLE)
+        self.create_subscription(Twist, "cmd_vel", self.on_cmd_vel, RELIABLE)
+        self.create_timer(1.0 / rate, self.on_tick)
+        self.create_timer(1.0 / diag_rate, self.on_diagnostics)
+        self.get_logger().info(
+            f"started: {self.robot.name} on {where} at {self.robot.bus['baudrate']} bps, "
+            f"{len(self.robot.ids) - len(missing)} of {len(self.robot.ids)} servos answering, {rate:g} Hz"
+        )
+
+    def now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_action(self, msg: Any) -> None:
+        self.get_logger().info(f"arm action {msg.id}: {msg.primitive} {msg.parameter} {msg.angle:.3f}")
+        self.driver.request(int(msg.id), str(msg.primitive), str(msg.parameter), float(msg.angle))
+
+    def on_cmd_vel(self, msg: Any) -> None:
+        self.driver.set_twist(msg.linear.x, msg.angular.z, self.now_s())
+
+    def on_tick(self) -> None:
+        now = self.get_clock().now()
+        self.driver.tick(now.nanoseconds * 1e-9)
+        stamp = now.to_msg()
+        for event in self.driver.pop_events():
+            msg = ArmStatus()
+            msg.header.stamp = stamp
+            msg.id = event.id
+            msg.primitive = event.primitive
+            msg.parameter = event.parameter
+            msg.state = event.state
+            msg.reason = event.reason
+            self.status_pub.publish(msg)
+            if event.reason:
+                self.get_logger().warning(f"arm action {event.id} {event.primitive} {event.parameter} failed: {event.reason}")
+        names, positions, velocities, efforts = self.driver.joint_state()
+        if names:
+            js = JointState()
+            js.header.stamp = stamp
+            js.name = names
+            js.position = positions
+            js.velocity = velocities
+            js.effort = efforts
+            self.joints_pub.publish(js)
+        odo = self.driver.odometry
+        od = Odometry()
+        od.header.stamp = stamp
+        od.header.frame_id = self.odom_frame
+        od.child_frame_id = self.base_frame
+        od.pose.pose.position.x = odo.x
+        od.pose.pose.position.y = odo.y
+        od.pose.pose.orientation.z = math.sin(odo.yaw / 2.0)
+        od.pose.pose.orientation.w = math.cos(odo.yaw / 2.0)
+        od.twist.twist.linear.x = odo.linear
+        od.twist.twist.angular.z = odo.angular
+        self.odom_pub.publish(od)
+
+    def on_diagnostics(self) -> None:
+        array = DiagnosticArray()
+        array.header.stamp = self.get_clock().now().to_msg()
+        statuses = []
+        for d in self.driver.diagnostics():
+            status = DiagnosticStatus()
+            status.level = bytes([d.level])
+            status.name = d.name
+            status.message = d.message
+            status.hardware_id = d.hardware_id
+            status.values = [KeyValue(key=k, value=v) for k, v in d.values.items()]
+            statuses.append(status)
+        array.status = statuses
+        self.diag_pub.publish(array)
+
+    def destroy_node(self) -> None:
+        try:
+            self.driver.close()  # wheels stop before the port closes
+        except DynamixelError as exc:
+            self.get_logger().warning(f"closing the bus: {exc}")
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    try:
+        return run(DynamixelNode, args)
+    except DynamixelError as exc:
+        print(f"dynamixel: error: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,90 @@
+"""The dynamixel node as a real process over DDS, on virtual AX-12As behind a real pty."""
+
+from __future__ import annotations
+
+import pytest
+from support.processes import TopicListener, TopicPublisher, start_node, wait_until
+
+from playmates_ros.ros import QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data
+from playmates_sim.servos import VirtualBus
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+ArmAction = get_message("playmates_msgs/msg/ArmAction")
+Twist = get_message("geometry_msgs/msg/Twist")
+
+
+@pytest.fixture()
+def servos():
+    bus = VirtualBus.for_robot("jimmy", emulate_timing=True)
+    bus.start_clock(rate=100.0)
+    yield bus
+    bus.close()
+
+
+def test_node_drives_arm_and_wheels_and_reports_joints_odometry_and_diagnostics(servos):
+    with start_node("dynamixel", "-p", "robot:=jimmy", "-p", f"port:={servos.path}", "-p", "rate:=25.0",
+                    "-r", "__ns:=/jimmy") as node, \
+         TopicListener("/jimmy/joint_states", "sensor_msgs/msg/JointState", qos_profile_sensor_data) as joints, \
+         TopicListener("/jimmy/arm/status", "playmates_msgs/msg/ArmStatus", RELIABLE) as status, \
+         TopicListener("/jimmy/odom", "nav_msgs/msg/Odometry", qos_profile_sensor_data) as odom, \
+         TopicListener("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", 10) as diagnostics, \
+         TopicPublisher("/jimmy/arm/action", "playmates_msgs/msg/ArmAction", RELIABLE) as actions, \
+         TopicPublisher("/jimmy/cmd_vel", "geometry_msgs/msg/Twist", RELIABLE) as cmd_vel:
+        node.wait_for_line("10 of 10 servos answering", timeout=20)
+        (js,) = joints.wait_for(1, timeout=10)[-1:]
+        assert "neck_tilt" in js.name and "left_wheel" in js.name and len(js.position) == 10
+        assert js.position[list(js.name).index("neck_tilt")] == pytest.approx(-0.3, abs=0.01)  # home pose
+
+        actions.wait_for_subscribers(1)
+        actions.publish(ArmAction(id=41, primitive="poke", parameter="fast"))
+        peak = 0.0
+
+        def poke_done():
+            nonlocal peak
+            peak = max(peak, abs(servos.joint_velocities()["right_shoulder_pitch"]))
+            status.spin_for(0.02)
+            return any(m.id == 41 and m.state == 2 for m in status.messages)
+
+        wait_until(poke_done, timeout=20, what="the poke's DONE status")
+        states = [m.state for m in status.messages if m.id == 41]
+        assert states == [1, 2]
+        assert peak == pytest.approx(6.0, rel=0.05)
+
+        cmd_vel.wait_for_subscribers(1)
+        twist = Twist()
+        twist.linear.x = 0.08
+        for _ in range(20):
+            cmd_vel.publish(twist)
+            cmd_vel.spin_for(0.05)
+        assert servos.wheel_speeds()["left_wheel"] == pytest.approx(0.08 / 0.033, rel=0.05)
+        wait_until(lambda: servos.wheel_speeds()["left_wheel"] == 0.0, timeout=5, what="the cmd_vel timeout")
+        odom.spin_for(0.3)
+        assert odom.messages[-1].pose.pose.position.x > 0.04  # ~1 s at 0.08 m/s, dead reckoning
+        assert odom.messages[-1].header.frame_id == "odom"
+
+        servos.unplug(5)  # left_elbow goes quiet; the rest keeps working
+        actions.publish(ArmAction(id=42, primitive="neck", angle=0.2))
+
+        def reported():
+            diagnostics.spin_for(0.1)
+            status.spin_for(0.01)
+            if not diagnostics.messages:
+                return False
+            by_name = {s.name: s for s in diagnostics.messages[-1].status}
+            elbow = by_name["jimmy/dynamixel/left_elbow"]
+            return elbow.level == b"\x02" and "not answering" in elbow.message and any(
+                m.id == 42 and m.state == 2 for m in status.messages)
+
+        wait_until(reported, timeout=20, what="left_elbow reported missing and the neck action done")
+        last = {s.name: s for s in diagnostics.messages[-1].status}
+        assert len(last) == 10
+        neck = {kv.key: kv.value for kv in last["jimmy/dynamixel/neck_tilt"].values}
+        assert neck["temperature_c"] == "30" and neck["voltage_v"] == "12.0" and "timeouts" in neck
+        assert servos.joint_positions()["neck_tilt"] == pytest.approx(0.2, abs=0.02)
+
+
+def test_node_without_its_device_names_the_devices_present():
+    with start_node("dynamixel", "-p", "port:=/dev/ttyUSB_gone", "-r", "__ns:=/jimmy") as node:
+        code = node.wait_exit(timeout=20)
+    assert code == 1
+    assert "serial device /dev/ttyUSB_gone does not exist; serial devices present" in node.output
