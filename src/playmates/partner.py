@@ -107,6 +107,7 @@ class PartnerBehaviour:
         self.mix = probs
         self.cumulative = np.cumsum(probs)
         self.cumulative[-1] = 1.0
+        self._cached: tuple | None = None  # (key, environment, pools) of the last call
 
     @classmethod
     def focused(cls, sweep: str) -> "PartnerBehaviour":
@@ -133,7 +134,10 @@ class PartnerBehaviour:
             present = np.zeros(env.domain.n_objects, bool)
             for o in layout:
                 present[env.domain.object_index(o)] = True
-        pools = self.check(env, present)
+        key = (id(env), None if present is None else present.tobytes())
+        if self._cached is None or self._cached[0] != key or self._cached[1] is not env:
+            self._cached = (key, env, self.check(env, present))
+        pools = self._cached[2]
         kind, obj, act = choose_batch(self.cumulative, pools, rng.random(PARTNER_DRAWS))
         return DEMONSTRATIONS[int(kind)], int(obj), int(act)
 
