@@ -162,9 +162,18 @@ class BlobDetector:
 
     def _fragments(self, mask: np.ndarray, template: ColourTemplate, area_scale: float) -> list[_Fragment]:
         s = self.settings.scale
-        n, _labels, stats, centroids = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        # Label only the box around the mask's pixels: OpenCV's labelling costs about as much
+        # on an empty full frame as on a busy one, and most of a frame matches no template.
+        rx, ry, rw, rh = cv2.boundingRect(mask)
+        if rw == 0 or rh == 0:
+            return []
+        n, _labels, stats, centroids = cv2.connectedComponentsWithStatsWithAlgorithm(
+            mask[ry:ry + rh, rx:rx + rw], 8, cv2.CV_32S, cv2.CCL_GRANA)
         if n <= 1:
             return []
+        stats[:, 0] += rx
+        stats[:, 1] += ry
+        centroids = centroids + (rx, ry)
         # Fragments smaller than a quarter of the smallest blob are speckle from sensor noise.
         keep_area = max(2.0, template.area_min * area_scale / (4 * s * s))
         areas = stats[1:, cv2.CC_STAT_AREA]
@@ -225,15 +234,11 @@ class BlobDetector:
                 v = y + h - radius - 0.5
             elif y + h >= camera.height and h < w:
                 v = y + radius - 0.5
-        first = camera.locate_sphere(u, v, radius, neck_tilt)
-        if first is None:
+        found = camera.locate_sphere(u, v, radius, neck_tilt, choose=lambda d: self.size_class(d)[1])
+        if found is None:
             return blob
-        size_class, nominal = self.size_class(first.diameter)
-        final = camera.locate_sphere(u, v, radius, neck_tilt, diameter=nominal) if nominal else first
-        if final is None:
-            final = first
-        return replace(blob, size_class=size_class, bearing=final.bearing, distance=final.distance,
-                       diameter=first.diameter)
+        return replace(blob, size_class=self.size_class(found.diameter)[0], bearing=found.bearing,
+                       distance=found.distance, diameter=found.diameter)
 
     def size_class(self, diameter: float) -> tuple[str, float | None]:
         """The size class whose nominal diameter is nearest ``diameter`` (in ratio), or ("", None)."""

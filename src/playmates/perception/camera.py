@@ -14,7 +14,7 @@ construction; the renderer projects with ``world_to_camera``/``project``.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -126,30 +126,34 @@ class CameraModel:
         return np.column_stack((self.fx * p[:, 0] / p[:, 2] + self.cx, self.fy * p[:, 1] / p[:, 2] + self.cy))
 
     def locate_sphere(self, u: float, v: float, pixel_radius: float, tilt: float,
-                      diameter: float | None = None) -> SphereEstimate | None:
+                      diameter: float | None = None,
+                      choose: Callable[[float], float | None] | None = None) -> SphereEstimate | None:
         """Locate a floor-resting sphere whose image centre is (u, v) and image radius ``pixel_radius``.
 
         The centre lies on the pixel's ray at height r (the radius) above the floor, and the
         sphere subtends an angular radius a with sin(a) = r / range. Both together give the
         range without knowing r: range = h / (sin(a) - ray_z), with h the camera height. That
         estimate of r decides the size class; when ``diameter`` (the class's nominal value) is
-        given, the distance is then taken from the ray alone at height r = diameter / 2, which
-        does not suffer from a partly hidden or clipped blob. Returns None when the ray does
-        not reach the floor (the pixel is at or above the horizon).
+        given (or ``choose`` returns it from the estimate: the size class's diameter), the
+        distance is then taken from the ray alone at height r = diameter / 2, which does not
+        suffer from a partly hidden or clipped blob. Returns None when the ray does not reach
+        the floor (the pixel is at or above the horizon).
         """
         cam = self.camera_position(tilt)
-        ray = self.pixel_rays(np.array([[u, v]]), tilt)[0]
+        rays = self.pixel_rays(np.array([[u, v], [u + pixel_radius, v], [u, v + pixel_radius]]), tilt)
+        ray = rays[0]
         if ray[2] >= -1e-6:
             return None
         estimated = math.nan
         if pixel_radius > 0:
             # Angular radius from the pixel extent around the centre (both axes, averaged).
-            edge = self.pixel_rays(np.array([[u + pixel_radius, v], [u, v + pixel_radius]]), tilt)
-            alpha = float(np.mean(np.arccos(np.clip(edge @ ray, -1.0, 1.0))))
+            alpha = float(np.mean(np.arccos(np.clip(rays[1:] @ ray, -1.0, 1.0))))
             denominator = math.sin(alpha) - ray[2]
             if denominator > 0:
                 rng = cam[2] / denominator
                 estimated = 2.0 * rng * math.sin(alpha)
+        if choose is not None and diameter is None:
+            diameter = choose(estimated)
         radius = diameter / 2.0 if diameter else (estimated / 2.0 if math.isfinite(estimated) else 0.0)
         if cam[2] - radius <= 0:
             return None
