@@ -19,6 +19,7 @@ from playmates.runtime.executors import SingleThreadedExecutor
 from playmates.runtime.messages import get_message
 from playmates.runtime.node import Node
 from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.places import load_playground
 
 LATCHED = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -29,10 +30,11 @@ BASE_FRONT = 0.09  # hw/jimmy.yaml geometry.base_front
 class ScriptedRobot:
     """Odometry, camera blobs, arm and sound detector of /jimmy, driven by the node's commands."""
 
-    def __init__(self) -> None:
+    def __init__(self, robot: str = "jimmy") -> None:
+        self.robot = robot
         self.context = Context()
         self.context.init([])
-        self.node = Node("scripted_robot", namespace="/jimmy", context=self.context)
+        self.node = Node("scripted_robot", namespace=f"/{robot}", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         n = self.node
@@ -60,6 +62,7 @@ class ScriptedRobot:
         self.v = self.w = 0.0
         self.pending: list[tuple[float, object, str]] = []
         self.playground = load_playground()
+        self.home = self.playground.home(robot)
         self.last = time.monotonic()
         self.next_frame = 0.0
 
@@ -81,8 +84,8 @@ class ScriptedRobot:
         msg.header.stamp = self.node.get_clock().now().to_msg()
         return msg
 
-    def step(self) -> None:
-        self.executor.spin_once(timeout_sec=0.01)
+    def step(self, spin: float = 0.01) -> None:
+        self.executor.spin_once(timeout_sec=spin)
         now = time.monotonic()
         dt, self.last = now - self.last, now
         self.yaw += self.w * dt
@@ -104,7 +107,8 @@ class ScriptedRobot:
         msg = self.BlobArray(neck_angle=-0.3)
         msg.header.stamp = self.node.get_clock().now().to_msg()
         for place in self.playground.places:
-            dx, dy = place.x - self.x, place.y - self.y  # Jimmy's home is the playground origin
+            ox, oy = to_odom(self.home, place.x, place.y)  # odometry starts at the robot's home
+            dx, dy = ox - self.x, oy - self.y
             rx = math.cos(-self.yaw) * dx - math.sin(-self.yaw) * dy
             ry = math.sin(-self.yaw) * dx + math.cos(-self.yaw) * dy
             bearing = math.atan2(ry, rx)
@@ -187,3 +191,51 @@ def test_bad_parameters_stop_the_node_with_a_message_naming_the_fix(tmp_path):
                         name="behaviour-bad") as node:
             assert node.wait_exit(15) != 0
             assert message in node.output, node.output
+
+
+def test_learner_and_partner_nodes_take_turns_over_dds_through_the_relays(tmp_path):
+    """Two behaviour nodes and two relays: Jimmy acts, Jenny demonstrates, Jimmy observes it."""
+    jimmy, jenny = ScriptedRobot("jimmy"), ScriptedRobot("jenny")
+    common = ("-p", "budget:=1", "-p", "outcome_window:=1.0", "-p", "outcome_grace:=0.2", "-p", "max_linear:=0.4",
+              "-p", "max_angular:=2.5", "-p", "turn_resend:=0.5")
+    turns: list = []
+    jimmy.node.create_subscription(get_message("playmates_msgs/msg/Turn"), "/turn", turns.append,
+                                   QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                                              durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    try:
+        with start_node("behaviour", "-r", "__ns:=/jimmy", "-p", "role:=learner", "-p", "strategy:=blind-mimicking",
+                        "-p", "partner:=jenny", "-p", f"state_file:={tmp_path / 'jimmy.json'}", *common,
+                        name="behaviour-jimmy"), \
+             start_node("behaviour", "-r", "__ns:=/jenny", "-p", "role:=partner", "-p", "partner:=jimmy",
+                        "-p", "partner_behaviour:=goal-only", "-p", "environment:=act50-obj50",
+                        "-p", f"state_file:={tmp_path / 'jenny.json'}", *common, name="behaviour-jenny"), \
+             start_node("partner_relay", "-r", "__ns:=/jimmy", "-p", "partner:=jenny", name="relay-jimmy"):
+            def both_done():
+                return (any(s.state == "done" for s in jimmy.states)
+                        and any(s.state == "done" for s in jenny.states))
+
+            deadline = time.monotonic() + 90
+            while not both_done():
+                assert time.monotonic() < deadline, (
+                    f"jimmy {[(s.state, s.failure) for s in jimmy.states][-6:]}, "
+                    f"jenny {[(s.state, s.failure) for s in jenny.states][-6:]}")
+                jimmy.step(0.005)
+                jenny.step(0.005)
+            assert len(jimmy.actions) == 1 and len(jenny.actions) == 1
+            # Jenny acted only after Jimmy's interaction was complete and he was home.
+            jimmy_update = next(s for s in jimmy.states if s.state == "update")
+            jenny_act = next(s for s in jenny.states if s.state == "act")
+            assert seconds(jenny_act.header.stamp) > seconds(jimmy_update.header.stamp)
+            [demo] = jenny.records[:1]
+            assert demo.demonstration == "goal" and demo.sound is (demo.action_type == "poke")
+            observed = [s for s in jimmy.saliencies if s.update_source == "partner"]
+            assert observed, "Jimmy published no saliencies updated from Jenny's demonstration"
+            sent = sorted({(t.turn, t.robot, t.next_robot) for t in turns})
+            assert sent == [(1, "jimmy", "jenny"), (2, "jenny", "jimmy"), (3, "jimmy", "")]
+    finally:
+        jimmy.close()
+        jenny.close()
+
+
+def seconds(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
