@@ -12,6 +12,7 @@ the caller's to report (``ServoStats.consecutive_failures``), not this layer's t
 from __future__ import annotations
 
 import logging
+import os
 import threading
 import time
 from collections.abc import Iterable
@@ -31,6 +32,17 @@ from playmates.dynamixel.port import Port, open_port
 from playmates.dynamixel.protocol import BROADCAST_ID, PING, error_names
 
 log = logging.getLogger(__name__)
+
+
+_PORT_LOCKS: dict[str, threading.RLock] = {}
+_PORT_LOCKS_GUARD = threading.Lock()
+
+
+def port_lock(path: str) -> threading.RLock:
+    """The one lock of a serial device (by its real path), shared by every Bus on it."""
+    key = os.path.realpath(path)
+    with _PORT_LOCKS_GUARD:
+        return _PORT_LOCKS.setdefault(key, threading.RLock())
 
 
 @dataclass
@@ -59,7 +71,7 @@ class Bus:
         self.retries = retries
         self.table = table
         self.packet = PacketHandler(1.0)
-        self.lock = threading.RLock()
+        self.lock = port_lock(port.port_name)
         self.stats: dict[int, ServoStats] = {}
         #: ids whose status return level is below 2 (writes get no reply).
         self.silent_writes: set[int] = set()

@@ -26,7 +26,6 @@ from playmates.dynamixel.control_table import (
     direction_bit_from_signed,
     load_to_fraction,
     present_speed_to_rad_s,
-    register_from_baud,
     signed_from_direction_bit,
     speed_to_units,
 )
@@ -583,7 +582,3 @@ class RobotDriver:
             ))
         return out
 
-
-def baud_register(robot: RobotDescription) -> int:
-    """The baud rate register value that matches the robot's bus baud rate."""
-    return register_from_baud(robot.bus["baudrate"])
