@@ -82,6 +82,20 @@ def test_node_drives_arm_and_wheels_and_reports_joints_odometry_and_diagnostics(
         assert neck["temperature_c"] == "30" and neck["voltage_v"] == "12.0" and "timeouts" in neck
         assert servos.joint_positions()["neck_tilt"] == pytest.approx(0.2, abs=0.02)
 
+        servos.block(2)  # the poking shoulder hits something: overload alarm
+        actions.publish(ArmAction(id=43, primitive="poke", parameter="slow"))
+
+        def failed():
+            status.spin_for(0.05)
+            return [m.reason for m in status.messages if m.id == 43 and m.state == 3]
+
+        (reason,) = wait_until(failed, timeout=20, what="the blocked poke's FAILED status")
+        assert reason == "overload alarm on right_shoulder_pitch (id 2)"
+        assert not servos.servo(2).torque_enabled
+        servos.block(2, False)
+        wait_until(lambda: servos.servo(2).torque_enabled, timeout=10, what="torque back on (recovery: reenable)")
+        node.wait_for_line("torque re-enabled after overload alarm", timeout=5)
+
 
 def test_node_without_its_device_names_the_devices_present():
     with start_node("dynamixel", "-p", "port:=/dev/ttyUSB_gone", "-r", "__ns:=/jimmy") as node:

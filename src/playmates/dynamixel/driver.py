@@ -17,7 +17,9 @@ the rest of the robot keeps working.
 from __future__ import annotations
 
 import logging
+import os
 import threading
+import time
 from dataclasses import dataclass, field
 
 from playmates.dynamixel.bus import Bus
@@ -42,7 +44,9 @@ STALL_TORQUE_NM = 1.5
 ALARMS = ERR_OVERLOAD | ERR_OVERHEATING
 STATE_ITEMS = ("present_position", "present_speed", "present_load", "present_voltage", "present_temperature", "moving")
 
-STARTED, DONE, FAILED = 1, 2, 3  # playmates_msgs/ArmStatus
+STARTED, DONE, FAILED = 1, 2, 3
+#: Reply wait on a pseudo-terminal (see RobotDriver.open); a lost reply then costs ~22 ms.
+PTY_LATENCY_MS = 10.0  # playmates_msgs/ArmStatus
 
 
 @dataclass
@@ -131,10 +135,19 @@ class RobotDriver:
         self.timed_out_twists = 0
 
     @classmethod
-    def open(cls, robot: RobotDescription, port: str | None = None) -> RobotDriver:
-        """Open the robot's bus (``port`` overrides ``bus.port`` of the yaml)."""
+    def open(cls, robot: RobotDescription, port: str | None = None, latency_ms: float | None = None) -> RobotDriver:
+        """Open the robot's bus (``port`` overrides ``bus.port`` of the yaml).
+
+        ``latency_ms`` overrides ``bus.latency_ms``. On a pseudo-terminal (simulated servos) it
+        is at least PTY_LATENCY_MS: there is no FTDI timer, but the far end is a process that a
+        loaded machine may not schedule within the 4 ms a 1 ms latency timer allows.
+        """
         b = robot.bus
-        bus = Bus.open(port or b["port"], b["baudrate"], latency_ms=b["latency_ms"], retries=b["retries"])
+        path = port or b["port"]
+        latency = b["latency_ms"] if latency_ms is None else latency_ms
+        if os.path.realpath(path).startswith("/dev/pts/") and latency_ms is None:
+            latency = max(latency, PTY_LATENCY_MS)
+        bus = Bus.open(path, b["baudrate"], latency_ms=latency, retries=b["retries"])
         return cls(robot, bus)
 
     def close(self) -> None:
@@ -146,9 +159,19 @@ class RobotDriver:
 
     # -- start-up ---------------------------------------------------------------------------
 
-    def scan(self) -> list[str]:
-        """Ping every configured servo (with retries); return the names of the missing ones."""
+    def scan(self, passes: int = 2, pause: float = 0.05) -> list[str]:
+        """Ping every configured servo (with retries); return the names of the missing ones.
+
+        Servos still booting or a bus disturbed at power-up are missed by a single scan (a
+        common complaint), so the missing ones get ``passes - 1`` more tries after ``pause`` s.
+        """
         found, missing = self.bus.scan([s.id for s in self.servos.values()])
+        for _ in range(passes - 1):
+            if not missing:
+                break
+            time.sleep(pause)
+            more, missing = self.bus.scan(missing)
+            found.update(more)
         for s in self.servos.values():
             s.present = s.id in found
             if s.present and found[s.id] != AX12A.model_number:

@@ -5,7 +5,8 @@ The primitives realise the physical values of docs/architecture.md (hw/<robot>.y
 servo's moving speed, so that is its peak speed; getting into and out of the sweep it moves at
 most half as fast, so the peak over the whole primitive is the sweep's); a grasp opens both arms, then rolls both
 shoulders in, at the grasp speed, to the roll that leaves ``width`` m between the hands
-(``kinematics.grasp_roll``), holds, and goes home. The driver executes plans; building them
+(``kinematics.grasp_roll``), holds, and brings the arms home. A primitive commands only the
+joints it moves, so a poke still works when a servo of the other arm has stopped answering. The driver executes plans; building them
 here keeps them testable without a bus.
 """
 
@@ -42,6 +43,11 @@ def _pose(robot: RobotDescription, name: str, pose: dict[str, float], speed: flo
     return Phase(name, dict(pose), {j: speed for j in pose}, hold)
 
 
+def _only(pose: dict[str, float], joints: dict[str, float]) -> dict[str, float]:
+    """The part of ``pose`` for the joints a primitive moved: a poke needs only its arm."""
+    return {j: q for j, q in pose.items() if j in joints}
+
+
 def _plan(primitive: str, parameter: str, *phases: Phase) -> Plan:
     joints = frozenset(j for p in phases for j in p.goals)
     return Plan(primitive, parameter, tuple(phases), joints)
@@ -62,7 +68,8 @@ def plan(robot: RobotDescription, primitive: str, parameter: str = "", angle: fl
         # Into and out of the sweep the poking shoulder moves at most half the poke speed, so
         # the peak speed over the whole primitive is the sweep's: what the world measures.
         slow = min(pose_speed, 0.5 * speed)
-        into, back = _pose(robot, "ready", ready, pose_speed), _pose(robot, "return", home, pose_speed)
+        into = _pose(robot, "ready", ready, pose_speed)
+        back = _pose(robot, "return", _only(home, ready), pose_speed)
         into.speeds[joint] = back.speeds[joint] = slow
         return _plan("poke", parameter, into, Phase("sweep", {joint: end}, {joint: speed}), back)
     if primitive == "grasp":
@@ -77,7 +84,7 @@ def plan(robot: RobotDescription, primitive: str, parameter: str = "", angle: fl
             parameter,
             _pose(robot, "open", open_pose, pose_speed),
             Phase("close", {j: roll for j in rolls}, {j: speed for j in rolls}, float(grasp.get("hold", 0.5))),
-            _pose(robot, "return", home, pose_speed),
+            _pose(robot, "return", _only(home, open_pose), pose_speed),
         )
     if primitive in ("neck", "torso"):
         entry = acts[primitive]

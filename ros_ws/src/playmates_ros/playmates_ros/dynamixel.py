@@ -5,7 +5,7 @@ joint_states (sensor_msgs/JointState, rad), arm/status (playmates_msgs/ArmStatus
 (nav_msgs/Odometry, dead reckoning from the wheels' present speeds) and /diagnostics
 (diagnostic_msgs/DiagnosticArray, one status per servo). Parameters: ``robot`` (hw/<robot>.yaml
 or a path), ``port`` (overrides the yaml's bus.port: a /dev/ttyUSB* device or the simulated
-pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``,
+pty), ``latency_ms`` (0: the yaml's, at least 10 on a pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``,
 ``base_frame``. All servo work happens in the control timer.
 """
 
@@ -37,6 +37,7 @@ class DynamixelNode(Node):
         super().__init__("dynamixel")
         robot_name = self.declare_parameter("robot", "jimmy").value
         port = self.declare_parameter("port", "").value
+        latency_ms = float(self.declare_parameter("latency_ms", 0.0).value)
         rate = float(self.declare_parameter("rate", 20.0).value)
         diag_rate = float(self.declare_parameter("diagnostics_rate", 1.0).value)
         self.odom_frame = self.declare_parameter("odom_frame", "odom").value
@@ -44,7 +45,7 @@ class DynamixelNode(Node):
         if not 0 < rate <= 200 or not 0 < diag_rate <= rate:
             raise DynamixelError(f"rate {rate} must be in (0, 200] Hz and diagnostics_rate {diag_rate} in (0, rate]")
         self.robot = load_robot(robot_name)
-        self.driver = RobotDriver.open(self.robot, port or None)
+        self.driver = RobotDriver.open(self.robot, port or None, latency_ms if latency_ms > 0 else None)
         missing = self.driver.start()
         where = self.driver.bus.port.port_name
         if missing:
@@ -59,7 +60,8 @@ class DynamixelNode(Node):
         self.create_timer(1.0 / diag_rate, self.on_diagnostics)
         self.get_logger().info(
             f"started: {self.robot.name} on {where} at {self.robot.bus['baudrate']} bps, "
-            f"{len(self.robot.ids) - len(missing)} of {len(self.robot.ids)} servos answering, {rate:g} Hz"
+            f"{len(self.robot.ids) - len(missing)} of {len(self.robot.ids)} servos answering, {rate:g} Hz, "
+            f"reply timeout {2 * self.driver.bus.port.latency_ms + 2:.0f} ms"
         )
 
     def now_s(self) -> float:
