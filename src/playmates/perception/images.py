@@ -7,6 +7,7 @@ without DDS.
 
 from __future__ import annotations
 
+import array
 from typing import Any
 
 import cv2
@@ -26,7 +27,11 @@ def image_to_bgr(msg: Any) -> np.ndarray:
                               f"{', '.join(ENCODINGS)} (the camera node publishes bgr8)")
     channels = ENCODINGS[encoding]
     height, width, step = int(msg.height), int(msg.width), int(msg.step)
-    data = np.frombuffer(bytes(msg.data) if not isinstance(msg.data, np.ndarray) else msg.data, np.uint8)
+    try:
+        # numpy arrays (this runtime), array.array (rclpy) and bytes all expose a buffer.
+        data = np.frombuffer(msg.data, np.uint8)
+    except TypeError:
+        data = np.asarray(msg.data, np.uint8)
     if height <= 0 or width <= 0 or step < width * channels or len(data) < step * height:
         raise PerceptionError(f"malformed image: {width}x{height} {encoding} step {step} with {len(data)} bytes of data")
     rows = data[: step * height].reshape(height, step)[:, : width * channels]
@@ -47,5 +52,7 @@ def fill_image(msg: Any, image: np.ndarray) -> Any:
     msg.encoding = "bgr8"
     msg.is_bigendian = 0
     msg.step = int(image.shape[1] * 3)
-    msg.data = image.reshape(-1)
+    # array.array is what rclpy's uint8[] setter takes without a per-element check (a numpy
+    # array fails it there); the runtime takes it too.
+    msg.data = array.array("B", image.tobytes())
     return msg

@@ -8,6 +8,7 @@ an unsupported rate is an error that says what to install or which devices exist
 
 from __future__ import annotations
 
+import array
 import queue
 import sys
 from typing import Any
@@ -71,7 +72,8 @@ class MicrophoneNode(Node):
             msg.header.frame_id = self.frame_id
             msg.sample_rate = self.rate
             msg.channels = self.channels
-            msg.samples = samples
+            # array.array: what rclpy's int16[] setter takes without a per-element check.
+            msg.samples = array.array("h", samples.astype(np.int16, copy=False).tobytes())
             self.pub.publish(msg)
 
     def destroy_node(self) -> Any:

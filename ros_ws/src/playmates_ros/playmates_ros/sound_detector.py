@@ -13,6 +13,8 @@ import sys
 from dataclasses import fields
 from typing import Any
 
+import numpy as np
+
 from playmates.perception import PerceptionError
 from playmates.perception.sound import SoundDetector, load_audio_config
 from playmates_ros.ros import Node, QoSProfile, ReliabilityPolicy, Time, get_message, run
@@ -73,7 +75,8 @@ class SoundDetectorNode(Node):
             self.get_logger().info(f"audio arrives at {rate} Hz; detector restarted for that rate")
         stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
         try:
-            events = self.detector.feed(msg.samples, stamp=stamp, channels=max(1, int(msg.channels)))
+            samples = msg.samples if isinstance(msg.samples, np.ndarray) else np.frombuffer(msg.samples, np.int16)
+            events = self.detector.feed(samples, stamp=stamp, channels=max(1, int(msg.channels)))
         except PerceptionError as exc:
             self._warn_once(("chunk", str(exc)), f"dropped an audio chunk: {exc}")
             return
