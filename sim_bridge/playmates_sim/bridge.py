@@ -14,6 +14,7 @@ background thread for parameter changes.
 from __future__ import annotations
 
 import logging
+import sys
 import threading
 import time
 
@@ -32,6 +33,7 @@ CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 OUTCOMES_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POSE_PERIOD_NS = 100_000_000
+GIL_SWITCH_INTERVAL = 0.0002  # s
 
 
 class SimBridgeNode(Node):
@@ -50,8 +52,9 @@ class SimBridgeNode(Node):
         self.Clock = get_message("rosgraph_msgs/msg/Clock")
         self.String = get_message("std_msgs/msg/String")
         self.clock_pub = self.create_publisher(self.Clock, "/clock", CLOCK_QOS)
-        self.image_pubs = {r: self.create_publisher(self.Image, f"/{r}/camera/image_raw", qos_profile_sensor_data)
-                           for r in sim.cameras}
+        # With a render worker, the worker process publishes the images (playmates_sim.render_worker).
+        self.image_pubs = {} if sim.render_worker is not None else {
+            r: self.create_publisher(self.Image, f"/{r}/camera/image_raw", qos_profile_sensor_data) for r in sim.cameras}
         self.audio_pubs = {r: self.create_publisher(self.Audio, f"/{r}/audio", AUDIO_QOS) for r in sim.microphones}
         self.objects_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthObjects"), gt.OBJECTS_TOPIC, LATCHED)
         self.outcomes_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthOutcome"), gt.OUTCOMES_TOPIC, OUTCOMES_QOS)
@@ -78,6 +81,8 @@ class SimBridgeNode(Node):
 
                 for cam in self.sim.cameras.values():
                     cam.lighting = Lighting(level=value, gradient=cam.lighting.gradient)
+                if self.sim.render_worker is not None:
+                    self.sim.render_worker.set_lighting(value)
             elif p.name == "setting":
                 return _set_parameters_result(False, "the setting is fixed for a run; restart `playmates sim --setting NAME`")
         return _set_parameters_result(True)
@@ -133,6 +138,10 @@ def _set_parameters_result(successful: bool, reason: str = ""):
 def run(options: SimOptions, faults: FaultSchedule | None = None, duration: float | None = None,
         announce=print) -> int:
     """Start the bridge, print where the servo ports are, run until Ctrl-C (or ``duration`` sim s)."""
+    # The servo ptys answer from a reader thread of this process; the DynamixelSDK's reply timeout
+    # is a few ms (2 x latency + 2 ms), shorter than Python's default 5 ms GIL switch interval,
+    # so the physics and rendering loop must hand the GIL over much sooner.
+    sys.setswitchinterval(GIL_SWITCH_INTERVAL)
     sim = Simulation(options, faults)
     sim.start()
     rclpy.init()

@@ -43,6 +43,19 @@ class Frame:
     fault: str = ""  # "dark" / "frozen" when a fault shaped it
 
 
+@dataclass(frozen=True)
+class FrameRequest:
+    """What to draw for one frame: everything the renderer needs, small enough to send to a process."""
+
+    robot: str
+    stamp_ns: int
+    pose: tuple[float, float, float, float]  # x, y, camera yaw (base yaw + torso), tilt down
+    others: tuple[tuple[float, float], ...]  # partner robots' floor positions
+    light: float  # lighting level (0 for a dark frame)
+    repeat: bool = False  # camera freeze: publish the last image again
+    fault: str = ""
+
+
 class VirtualCamera:
     """Renders one robot's frames on a sim-time schedule."""
 
@@ -74,21 +87,26 @@ class VirtualCamera:
     def due(self, now_ns: int) -> bool:
         return now_ns >= self.next_ns
 
-    def scene(self, objects: tuple[WorldObject, ...]) -> list[SceneObject]:
+    @staticmethod
+    def scene(objects: tuple[WorldObject, ...]) -> list[SceneObject]:
         return [SceneObject(o.x, o.y, o.colour, o.radius, id=o.id, size_class=o.size) for o in objects]
+
+    @staticmethod
+    def pose_of(body: Body) -> tuple[float, float, float, float]:
+        return (body.pose.x, body.pose.y, body.pose.yaw + body.q(body.model.torso_joint), camera_tilt(body))
 
     def render(self, body: Body, objects: tuple[WorldObject, ...], others: list[Body] = (), lighting: Lighting | None = None):
         """Render the view of ``body`` now (no schedule, no faults): a RenderResult."""
-        pose = CameraPose(body.pose.x, body.pose.y, body.pose.yaw + body.q(body.model.torso_joint), camera_tilt(body))
-        occluders = [
-            Occluder(o.pose.x, o.pose.y, PARTNER_WIDTH, PARTNER_HEIGHT, PARTNER_BGR) for o in others
-        ]
-        return self.renderer.render(
-            self.scene(objects), pose, lighting or self.lighting, noise=self.noise, occluders=occluders, rng=self.rng
-        )
+        return self.draw(self.pose_of(body), objects, tuple((o.pose.x, o.pose.y) for o in others),
+                         lighting or self.lighting)
 
-    def capture(self, now_ns: int, body: Body, objects: tuple[WorldObject, ...], others: list[Body] = ()) -> Frame | None:
-        """The frame due at ``now_ns``, or None when a fault drops it."""
+    def draw(self, pose: tuple[float, float, float, float], objects, others=(), lighting: Lighting | None = None):
+        occluders = [Occluder(x, y, PARTNER_WIDTH, PARTNER_HEIGHT, PARTNER_BGR) for x, y in others]
+        return self.renderer.render(self.scene(objects), CameraPose(*pose), lighting or self.lighting,
+                                    noise=self.noise, occluders=occluders, rng=self.rng)
+
+    def plan(self, now_ns: int, body: Body, others: list[Body] = ()) -> FrameRequest | None:
+        """Decide the frame due at ``now_ns`` (faults included); None when a fault drops it."""
         self.next_ns = max(self.next_ns + self.period_ns, now_ns - self.period_ns)
         t = now_ns / 1e9
         self.faults.expire(t)
@@ -96,17 +114,28 @@ class VirtualCamera:
             self.faults.fire(fault, t, f"frame {self.frames} dropped")
             self.dropped += 1
             return None
-        if self.last is not None and (fault := self.faults.active(self.robot, "camera_freeze", t)) is not None:
+        self.frames += 1
+        positions = tuple((o.pose.x, o.pose.y) for o in others)
+        pose = self.pose_of(body)
+        if self.frames > 1 and (fault := self.faults.active(self.robot, "camera_freeze", t)) is not None:
             self.faults.fire(fault, t, "frame repeated")
-            self.frames += 1
-            return Frame(now_ns, self.last, "frozen")
-        label = ""
-        lighting = None
+            return FrameRequest(self.robot, now_ns, pose, positions, self.lighting.level, True, "frozen")
         if (fault := self.faults.active(self.robot, "dark_frames", t)) is not None:
             self.faults.fire(fault, t, "light off")
-            lighting = Lighting(level=0.0)
-            label = "dark"
-        image = self.render(body, objects, others, lighting).image
+            return FrameRequest(self.robot, now_ns, pose, positions, 0.0, False, "dark")
+        return FrameRequest(self.robot, now_ns, pose, positions, self.lighting.level)
+
+    def execute(self, request: FrameRequest, objects: tuple[WorldObject, ...]) -> Frame:
+        """Draw a planned frame (in this process or in a render worker)."""
+        if request.repeat and self.last is not None:
+            return Frame(request.stamp_ns, self.last, request.fault)
+        lighting = self.lighting if request.light == self.lighting.level else Lighting(
+            level=request.light, gradient=self.lighting.gradient)
+        image = self.draw(request.pose, objects, request.others, lighting).image
         self.last = image
-        self.frames += 1
-        return Frame(now_ns, image, label)
+        return Frame(request.stamp_ns, image, request.fault)
+
+    def capture(self, now_ns: int, body: Body, objects: tuple[WorldObject, ...], others: list[Body] = ()) -> Frame | None:
+        """The frame due at ``now_ns``, drawn here, or None when a fault drops it."""
+        request = self.plan(now_ns, body, others)
+        return None if request is None else self.execute(request, objects)

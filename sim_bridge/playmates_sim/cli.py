@@ -59,6 +59,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--lighting", type=float, default=1.0, help="light level, 1 = the calibration room, 0 = dark")
     p.add_argument("--image-noise", type=float, default=3.0, help="sensor noise, std in 8-bit units (default 3)")
     p.add_argument("--no-timing", action="store_true", help="servos answer at once (no return delay or byte time)")
+    p.add_argument("--render-inline", action="store_true",
+                   help="draw camera frames in the bridge process instead of a worker process")
     p.add_argument("--seed", type=int, default=0, help="seed of noise, rattles and probabilistic faults")
     p.add_argument("-v", "--verbose", action="store_true", help="log every outcome and fault")
     p.set_defaults(func=main)
@@ -73,7 +75,7 @@ def options_from_args(args: argparse.Namespace) -> SimOptions:
         setting=str(args.setting), robots=robots, rtf=args.rtf, step=args.step, link_dir=args.link_dir,
         cameras=not args.no_camera, camera_width=width, camera_height=height, fps=args.fps,
         lighting=args.lighting, image_noise=args.image_noise, audio=not args.no_audio,
-        emulate_timing=not args.no_timing, seed=args.seed,
+        emulate_timing=not args.no_timing, seed=args.seed, render_process=not args.render_inline,
     )
 
 

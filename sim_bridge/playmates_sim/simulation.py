@@ -65,6 +65,7 @@ class SimOptions:
     noise_dbfs: float = -50.0
     emulate_timing: bool = True
     seed: int = 0
+    render_process: bool = False  # draw and publish frames in a worker process (the bridge does)
 
 
 class Simulation:
@@ -86,6 +87,7 @@ class Simulation:
         self._clock_period_ns = int(round(options.clock_period * 1e9))
         self._servo_faults: list[Fault] = [f for f in self.faults.faults if f.kind in SERVO_KINDS]
         self._started = False
+        self.render_worker = None
 
     # -- life cycle --------------------------------------------------------------------------
 
@@ -119,6 +121,14 @@ class Simulation:
                     o.block_size or int(audio.get("block_size", 512)), o.noise_dbfs,
                     faults=self.faults, seed=o.seed + 20 + i)
             log.info("%s: servo bus on %s (link %s)", robot, bus.path, link)
+        if o.cameras and o.render_process:
+            from playmates_sim.render_worker import CameraSpec, RenderWorker
+
+            specs = [CameraSpec(r, o.camera_width, o.camera_height, o.fps, o.lighting, o.gradient, o.image_noise,
+                                o.seed + 10 + i) for i, r in enumerate(o.robots)]
+            self.render_worker = RenderWorker(specs, self.world.objects)
+            if not self.render_worker.wait_ready(60.0):
+                raise SimError("the camera render worker did not start within 60 s (is the machine overloaded?)")
         self._started = True
 
     def ports(self) -> dict[str, tuple[str, str]]:
@@ -126,6 +136,9 @@ class Simulation:
         return {r: (b.path, str(b.link)) for r, b in self.buses.items()}
 
     def close(self) -> None:
+        if self.render_worker is not None:
+            self.render_worker.close()
+            self.render_worker = None
         for robot, bus in self.buses.items():
             try:
                 bus.close()
@@ -160,9 +173,13 @@ class Simulation:
         for robot, cam in self.cameras.items():
             if cam.due(now_ns):
                 others = [b for r, b in bodies.items() if r != robot]
-                frame = cam.capture(now_ns, bodies[robot], self.world.objects, others)
-                if frame is not None:
-                    out.frames.append((robot, frame))
+                request = cam.plan(now_ns, bodies[robot], others)
+                if request is None:
+                    continue
+                if self.render_worker is not None:
+                    self.render_worker.submit(request)
+                else:
+                    out.frames.append((robot, cam.execute(request, self.world.objects)))
         for robot, mic in self.microphones.items():
             body = bodies[robot]
             while mic.due(now_ns):

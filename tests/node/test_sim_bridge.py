@@ -45,8 +45,10 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
     # Sim time runs on: clock ticks increase, frames are 1/15 s apart in sim time.
     times = [stamp(t.clock) for t in ticks]
     assert all(b > a for a, b in zip(times, times[1:]))
-    gaps = np.diff([stamp(f.header.stamp) for f in frames])
-    assert np.median(gaps) == pytest.approx(1 / 15, abs=0.005)
+    # Frames are 1/15 s apart in sim time; on a loaded machine the render worker may drop some
+    # (logged), never draw extra ones: every gap is a whole number of frame periods.
+    gaps = np.diff([stamp(f.header.stamp) for f in frames]) * 15
+    assert np.all(gaps > 0.9) and np.allclose(gaps, np.round(gaps), atol=0.08), gaps
     detector = BlobDetector(load_templates(), load_camera())
     first = frames[-1]
     assert (first.width, first.height, first.encoding) == (640, 480, "bgr8")
