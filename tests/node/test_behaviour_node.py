@@ -48,7 +48,7 @@ class ScriptedRobot:
         self.status = n.create_publisher(self.ArmStatus, "arm/status", RELIABLE)
         self.sound = n.create_publisher(self.SoundEvent, "sound_events", RELIABLE)
         self.ack = n.create_publisher(get_message("playmates_msgs/msg/InteractionAck"), "interactions/ack", LATCHED)
-        self.states, self.records, self.saliencies, self.actions = [], [], [], []
+        self.states, self.records, self.saliencies, self.actions, self.necks = [], [], [], [], []
         n.create_subscription(get_message("geometry_msgs/msg/Twist"), "cmd_vel", self.on_cmd_vel, RELIABLE)
         n.create_subscription(get_message("playmates_msgs/msg/ArmAction"), "arm/action", self.on_action, RELIABLE)
         n.create_subscription(get_message("playmates_msgs/msg/BehaviourState"), "behaviour/state",
@@ -70,7 +70,10 @@ class ScriptedRobot:
         self.v, self.w = msg.linear.x, msg.angular.z
 
     def on_action(self, msg) -> None:
-        self.actions.append(msg)
+        if msg.primitive in ("poke", "grasp"):
+            self.actions.append(msg)
+        else:
+            self.necks.append(msg)
         now = time.monotonic()
         self.pending.append((now + 0.1, self._status(msg, self.ArmStatus.STARTED), "status"))
         self.pending.append((now + 0.6, self._status(msg, self.ArmStatus.DONE), "status"))
@@ -144,6 +147,8 @@ def test_one_learner_interaction_over_dds_then_acknowledged_then_resumed_after_a
                                                       "update", "done"], names
             assert all(s.failure == "" for s in robot.states)
             [action] = robot.actions
+            # From hw/jimmy.yaml: the home pose's neck to look over the playground, then down.
+            assert [(m.primitive, round(m.angle, 3)) for m in robot.necks] == [("neck", -0.3), ("neck", -0.7)]
             robot.run_until(lambda: robot.records, 5, "the interaction record")
             record = robot.records[0]
             assert (record.robot, record.sequence, record.action_type) == ("jimmy", 1, action.primitive)

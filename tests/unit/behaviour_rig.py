@@ -70,6 +70,8 @@ class Rig:
     fixed_distance: float | None = None  # a detector stuck on one distance estimate
     sounds: Callable[[ArmCommand], list[float]] = lambda cmd: []  # onsets after the action starts
     odometry: bool = True
+    neck: float = -0.3  # joint angle, hw/<robot>.yaml convention: + looks up
+    camera_model: bool = False  # True: only objects inside the vertical field of view are seen
     outputs: list = field(default_factory=list)
     times: list = field(default_factory=list)  # the time of each output
     partner_feed: Callable[[object], None] | None = None  # where TurnOut/InteractionOut go
@@ -91,6 +93,10 @@ class Rig:
 
     def _arm(self, cmd: ArmCommand) -> None:
         if self.arm == "silent":
+            return
+        if cmd.primitive == "neck":
+            self._arm_queue.append((self.now + 0.3, ArmStatus(cmd.id, "done")))
+            self.neck = cmd.angle  # (frames during the move are the machine's problem: it ignores them)
             return
         self._arm_queue.append((self.now + 0.1, ArmStatus(cmd.id, "started")))
         if self.arm == "done":
@@ -114,6 +120,12 @@ class Rig:
             bearing = math.atan2(ry, rx)
             if rx <= 0 or abs(bearing) > 0.7:
                 continue
+            if self.camera_model:
+                # hw/camera.yaml: camera ~0.33 m up, 0.055 m ahead of the base centre, +-23.4 deg
+                # vertically around the tilt (down = -neck); the sphere centre is 0.03-0.06 m up.
+                depression = math.atan2(0.33 - 0.03, rx - 0.055)
+                if abs(depression - (-self.neck)) > math.radians(23.4):
+                    continue
             colour = place.features["colour"]
             if self.camera == "swap":
                 colour = "pink" if colour == "green" else "green"

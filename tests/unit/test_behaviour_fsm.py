@@ -10,7 +10,8 @@ import pytest
 from behaviour_rig import PLAYGROUND, IDS, learner_role, make_rig, partner_role, world_sounds
 from playmates.attention import Saliencies
 from playmates.behaviour import BehaviourError
-from playmates.behaviour.adapters import interaction_of
+from playmates.behaviour.adapters import LearnerRole, interaction_of
+from playmates.behaviour.roles import Choice
 from playmates.behaviour.fsm import FAILURES, Behaviour, Settings, Timeouts
 from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.signals import InteractionOut, Turn, TurnOut, Velocity
@@ -293,3 +294,42 @@ def test_a_slow_action_keeps_the_window_open_until_the_arm_is_done():
     rig.start()
     rig.run_until(finished(rig))
     assert [r["sound"] for r in rig.records()] == [True]
+
+
+class FixedChoice(LearnerRole):
+    """A learner whose every choice is given (to put the robot at a particular distance)."""
+
+    def __init__(self, choice: Choice) -> None:
+        super().__init__(Strategy("random"), physical_domain(), IDS, 0)
+        self.fixed = choice
+
+    def choose(self) -> Choice:
+        return self.fixed
+
+
+def test_neck_looks_down_to_adjust_and_the_last_centimetres_go_by_odometry():
+    choice = Choice("large-pink", "poke", {"speed": "fast", "distance": "close"})
+    rig = make_rig(FixedChoice(choice), budget=2, observe_neck=-0.3, approach_neck=-0.7)
+    rig.camera_model = True  # from home the objects are in view only with the neck at -0.3
+    distances = []
+    original = rig._arm
+
+    def arm(cmd):
+        if cmd.primitive == "poke":
+            place = PLAYGROUND.place("large-pink")
+            ox, oy = to_odom(rig.fsm.home, place.x, place.y)
+            distances.append(math.hypot(ox - rig.pose.x, oy - rig.pose.y) - 0.09)
+        original(cmd)
+
+    rig._arm = arm
+    rig.start()
+    rig.run_until(finished(rig))
+    assert rig.fsm.state == "done" and rig.failures() == []
+    necks = [(c.primitive, c.angle) for c in rig.arm_commands()]
+    # Looks at the playground, looks down to adjust, pokes; the poke ends in the home pose.
+    assert necks == [("neck", -0.3), ("neck", -0.7), ("poke", 0.0)] * 2
+    acts = [r for r in rig.reports() if r.state == "act"]
+    # Too close to stay in the image: the final stretch is driven on the last measurement.
+    assert all("by odometry" in r.detail for r in acts)
+    assert [r["context"] for r in rig.records()] == [{"colour": "pink", "size": "large"}] * 2
+    assert all(abs(d - 0.10) <= 0.016 for d in distances), distances

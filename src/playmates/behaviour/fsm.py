@@ -103,6 +103,10 @@ class Settings:
     outcome_grace: float = 0.5  # s more to wait for the detector to report a late onset
     max_retries: int = 2
     max_skips: int = 3
+    # Neck joint angles (rad, hw/<robot>.yaml convention): looking over the playground from home,
+    # and looking down at the object in front while adjusting the distance. None: leave the neck.
+    observe_neck: float | None = None
+    approach_neck: float | None = None
     turn_resend: float = 1.0
     ack_resend: float = 2.0
     timeouts: Timeouts = field(default_factory=Timeouts)
@@ -136,10 +140,11 @@ class Attempt:
 
     choice: Choice
     failures: int = 0
-    phase: str = ""  # approach: navigate, measure, nudge
+    phase: str = ""  # approach: navigate, neck, measure, nudge
     steps: int = 0
     stopped_at: float = 0.0
     arrived: Pose2D | None = None  # where navigation stopped, before any adjustment
+    measured: tuple[float, Pose2D] | None = None  # last distance seen in the image, and where
     context: dict[str, str] = field(default_factory=dict)
     action_id: int = 0
     action_started: float = 0.0
@@ -188,6 +193,9 @@ class Behaviour:
         self.partner_records: dict[int, dict[str, Any]] = {}
         self.turn_taken_at: float | None = None
         self.saw_frame = False
+        self.neck: float | None = None  # the neck angle last reached (None: unknown)
+        self.neck_wait: tuple[int, float, float] | None = None  # (action id, angle, sent at) of a neck move
+        self.frames_after = 0.0  # frames that arrive earlier were taken with the neck elsewhere
         self._last_ack_resend = -math.inf
         self._out: list[Output] = []
         self.log: list[StateReport] = []  # every transition, for tests and the node's log
@@ -223,10 +231,17 @@ class Behaviour:
                 self._out.append(Velocity(0.0, 0.0))
                 if self.state == RETURN:
                     self._after_return(now)
+                elif self.attempt is not None and self.attempt.phase == "navigate" \
+                        and self.settings.approach_neck is not None and self.neck != self.settings.approach_neck:
+                    self.attempt.arrived = pose
+                    self.attempt.phase = "neck"
+                    self._turn_neck(self.settings.approach_neck, now)
                 else:
                     self._measure(now)
 
     def on_blobs(self, frame: BlobFrame, now: float) -> list[Output]:
+        if self.neck_wait is not None or now < self.frames_after:
+            return self._flush()  # taken while the neck moves or just after: not trusted
         if self.state == OBSERVE:
             self._observe(frame, now)
         elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "measure":
@@ -234,7 +249,37 @@ class Behaviour:
                 self._adjust(frame, now)
         return self._flush()
 
+    # ---- the neck ----
+    def _turn_neck(self, angle: float | None, now: float) -> None:
+        """Move the neck to ``angle`` (if it is not there); frames count again once it is."""
+        if angle is None or self.neck == angle:
+            return
+        action_id = self.next_action_id
+        self.next_action_id += 1
+        self.neck_wait = (action_id, angle, now)
+        self.frames_after = math.inf
+        self._out.append(ArmCommand(action_id, "neck", "", float(angle)))
+
+    def _neck_status(self, status: ArmStatus, now: float) -> None:
+        assert self.neck_wait is not None
+        if status.state == "started":
+            return
+        _, angle, _ = self.neck_wait
+        self.neck_wait = None
+        if status.state == "done":
+            self.neck = angle
+            self.frames_after = now + self.settings.adjustment.settle
+            if self.state == APPROACH and self.attempt is not None and self.attempt.phase == "neck":
+                self._measure(now)
+            return
+        self.neck = None
+        self.frames_after = 0.0
+        self._fail(ACTION_FAILED, f"the neck did not reach {angle:+.2f} rad: {status.reason or 'no reason given'}", now)
+
     def on_arm_status(self, status: ArmStatus, now: float) -> list[Output]:
+        if self.neck_wait is not None and status.id == self.neck_wait[0]:
+            self._neck_status(status, now)
+            return self._flush()
         attempt = self.attempt
         if self.state != ACT or attempt is None or status.id != attempt.action_id:
             return self._flush()  # a status of an earlier action (or of another requester)
@@ -242,6 +287,7 @@ class Behaviour:
             attempt.arm_started = True
         elif status.state == "done":
             attempt.arm_done_at = now
+            self.neck = None  # the primitives end in the home pose, whose neck we do not assume
             self._enter(OBSERVE_OUTCOME, now)
             self._decide_outcome(now)
         elif status.state == "failed":
@@ -327,6 +373,7 @@ class Behaviour:
                 f" [{failure}]" if failure else "", f": {detail}" if detail else "")
         if state == OBSERVE:
             self.saw_frame = False
+            self._turn_neck(self.settings.observe_neck, now)
         elif state == APPROACH:
             self._begin_approach(now)
         elif state == ACT:
@@ -401,7 +448,7 @@ class Behaviour:
 
     def _measure(self, now: float) -> None:
         assert self.attempt is not None
-        if self.attempt.phase == "navigate":
+        if self.attempt.phase == "navigate" or self.attempt.arrived is None:
             self.attempt.arrived = self.pose
         self.attempt.phase = "measure"
         self.attempt.stopped_at = now
@@ -410,33 +457,41 @@ class Behaviour:
         attempt = self.attempt
         assert attempt is not None and self.pose is not None
         adjustment = self.settings.adjustment
+        place = self.playground.place(attempt.choice.object_id)
         blob = target_blob(frame)
         if blob is None or abs(blob.bearing) > adjustment.max_bearing:
-            return  # nothing in front in this frame; the approach timeout names the failure
-        place = self.playground.place(attempt.choice.object_id)
-        want = (place.features["colour"], place.features["size"])
-        if (blob.colour, blob.size_class) != want:
-            self._fail(OBJECT_MISMATCH, f"in front of {place.id} the camera sees a "
-                       f"{blob.size_class or 'unclassified'} {blob.colour} blob, not a {want[1]} {want[0]} one", now)
-            return
-        nominal = self.settings.distances[attempt.choice.distance]
-        error = blob.distance - nominal
-        if abs(error) <= adjustment.tolerance:
+            if attempt.measured is None or now < attempt.stopped_at + adjustment.settle + adjustment.blind_wait:
+                return  # nothing in front yet; the timeout names the failure if it stays so
+            distance = adjustment.predicted(*attempt.measured, self.pose)
+            how = "by odometry since the object left the image"
+        else:
+            want = (place.features["colour"], place.features["size"])
+            if (blob.colour, blob.size_class) != want:
+                self._fail(OBJECT_MISMATCH, f"in front of {place.id} the camera sees a "
+                           f"{blob.size_class or 'unclassified'} {blob.colour} blob, not a {want[1]} {want[0]} one",
+                           now)
+                return
+            distance = blob.distance
+            attempt.measured = (distance, self.pose)
             attempt.context = {"colour": blob.colour, "size": blob.size_class}
             for name, value in place.features.items():
                 attempt.context.setdefault(name, value)  # shape: the layout's (no shape detector)
-            self._enter(ACT, now, detail=f"at {blob.distance:.3f} m from {place.id} "
+            how = "in the image"
+        nominal = self.settings.distances[attempt.choice.distance]
+        error = distance - nominal
+        if abs(error) <= adjustment.tolerance:
+            self._enter(ACT, now, detail=f"at {distance:.3f} m from {place.id} {how} "
                         f"({attempt.choice.distance} = {nominal:.2f} m)")
             return
         attempt.steps += 1
         if attempt.steps > adjustment.max_steps:
-            self._fail(DISTANCE_UNREACHED, f"{blob.distance:.3f} m from {place.id} after "
+            self._fail(DISTANCE_UNREACHED, f"{distance:.3f} m from {place.id} after "
                        f"{adjustment.max_steps} adjustments; wanted {nominal:.2f} +- {adjustment.tolerance} m", now)
             return
         goal = adjustment.nudge(self.pose, error)
         start = attempt.arrived or self.pose
         if math.hypot(goal.x - start.x, goal.y - start.y) > adjustment.max_correction:
-            self._fail(DISTANCE_UNREACHED, f"the camera puts {place.id} at {blob.distance:.3f} m; getting to "
+            self._fail(DISTANCE_UNREACHED, f"the camera puts {place.id} at {distance:.3f} m; getting to "
                        f"{nominal:.2f} m would move over {adjustment.max_correction:g} m from its known place, "
                        "so the estimate is not trusted", now)
             return
@@ -539,7 +594,10 @@ class Behaviour:
         t = self.settings.timeouts
         waited = now - self.entered
         state = self.state
-        if state == OBSERVE and waited > t.observe:
+        if self.neck_wait is not None and now - self.neck_wait[2] > t.act:
+            self._fail(ARM_NO_ANSWER, f"neck move {self.neck_wait[0]} to {self.neck_wait[1]:+.2f} rad: "
+                       f"no DONE within {t.act:g} s", now)
+        elif state == OBSERVE and waited > t.observe:
             if not self.saw_frame:
                 detail = f"no BlobArray arrived within {t.observe:g} s: is the blob detector running?"
             elif self.attempt is None:
@@ -581,6 +639,8 @@ class Behaviour:
         s = self.settings
         self._out.append(Velocity(0.0, 0.0))
         self.motion = None
+        if self.neck_wait is not None:  # a late answer to it will not match anything any more
+            self.neck_wait, self.neck, self.frames_after = None, None, 0.0
         state = self.state
         if failure == OBSERVATION_MISSING:
             # The turn is ours; go on without that one observation rather than stall the session.

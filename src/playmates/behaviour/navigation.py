@@ -128,6 +128,17 @@ class Adjustment:
     settle: float = 0.3  # s after stopping before a frame counts (the camera pipeline lags)
     max_step: float = 0.08  # m, one drive never goes farther than this on one estimate
     max_correction: float = 0.15  # m from where navigation stopped: a larger one means a bad estimate
+    blind_wait: float = 0.5  # s without the object in front after a drive: it is below the image
+
+    @staticmethod
+    def predicted(measured: float, at: Pose2D, pose: Pose2D) -> float:
+        """The distance now, from one measured at pose ``at`` and the odometry since.
+
+        Close up, the object can pass below the bottom of the image; the last measurement and
+        the distance driven since then still say where it is.
+        """
+        forward = (pose.x - at.x) * math.cos(at.yaw) + (pose.y - at.y) * math.sin(at.yaw)
+        return measured - forward
 
     def nudge(self, pose: Pose2D, error: float) -> Pose2D:
         """The pose ``error`` metres ahead of ``pose`` (behind when negative, at most max_step)."""

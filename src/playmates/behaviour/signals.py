@@ -83,6 +83,7 @@ class ArmCommand:
     id: int
     primitive: str
     parameter: str
+    angle: float = 0.0  # rad, the joint angle for "neck" and "torso"
 
 
 @dataclass(frozen=True)

@@ -92,8 +92,8 @@ def yaw_of(q: Any) -> float:
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
-def read_hardware(path: Path) -> tuple[dict[str, float], float | None]:
-    """Nominal distances and base_front from hw/<robot>.yaml (the shared table of values)."""
+def read_hardware(path: Path) -> tuple[dict[str, float], float | None, float | None]:
+    """Nominal distances, base_front and the home neck angle from hw/<robot>.yaml."""
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
     except (OSError, yaml.YAMLError) as exc:
@@ -105,7 +105,14 @@ def read_hardware(path: Path) -> tuple[dict[str, float], float | None]:
             raise BehaviourError(f"{path}: actions.distance must map close/middle/far to metres")
         distances = {str(k): float(v) for k, v in raw.items()}
     base_front = (data.get("geometry") or {}).get("base_front")
-    return distances, None if base_front is None else float(base_front)
+    neck = ((data.get("poses") or {}).get("home") or {}).get("neck_tilt")
+    return distances, None if base_front is None else float(base_front), None if neck is None else float(neck)
+
+
+def _angle(value: float) -> float | None:
+    """A neck angle parameter; NaN leaves the neck where it is."""
+    value = float(value)
+    return None if math.isnan(value) else value
 
 
 class _ToNodeLogger(logging.Handler):
@@ -158,9 +165,9 @@ class BehaviourNode(Node):
                 raise BehaviourError("set parameter 'robot' (or run the node in the robot's namespace)")
             playground = load_playground(layout)
             hw_path = Path(hardware) if hardware else ROOT / "hw" / f"{robot}.yaml"
-            distances, base_front = dict(NOMINAL_DISTANCES), None
+            distances, base_front, home_neck = dict(NOMINAL_DISTANCES), None, None
             if hw_path.exists():
-                distances, base_front = read_hardware(hw_path)
+                distances, base_front, home_neck = read_hardware(hw_path)
             elif hardware:
                 raise BehaviourError(f"hardware file {hw_path} does not exist; fix parameter 'hardware'")
             else:
@@ -174,6 +181,8 @@ class BehaviourNode(Node):
                 robot=robot, budget=budget, partner=partner, first=first, distances=distances,
                 outcome_window=p("outcome_window", 4.0).value, outcome_grace=p("outcome_grace", 0.5).value,
                 max_retries=p("max_retries", 2).value, max_skips=p("max_skips", 3).value,
+                observe_neck=_angle(p("observe_neck", home_neck if home_neck is not None else math.nan).value),
+                approach_neck=_angle(p("approach_neck", -0.7).value),
                 turn_resend=p("turn_resend", 1.0).value, ack_resend=p("ack_resend", 2.0).value,
                 timeouts=timeouts,
                 limits=Limits(max_linear=p("max_linear", 0.15).value, max_angular=p("max_angular", 1.0).value),
@@ -315,7 +324,7 @@ class BehaviourNode(Node):
                 twist.linear.x, twist.angular.z = float(out.linear), float(out.angular)
                 self.cmd_vel.publish(twist)
             elif isinstance(out, ArmCommand):
-                msg = ArmAction(id=out.id, primitive=out.primitive, parameter=out.parameter)
+                msg = ArmAction(id=out.id, primitive=out.primitive, parameter=out.parameter, angle=float(out.angle))
                 msg.header.stamp = self.get_clock().now().to_msg()
                 self.arm.publish(msg)
             elif isinstance(out, StateReport):
