@@ -319,3 +319,39 @@ def test_robot_description_errors_name_every_problem(tmp_path):
         assert expected in text
     with pytest.raises(DynamixelError, match="robots in .*jenny.*jimmy"):
         load_robot("bob")
+
+
+def test_low_voltage_is_a_warning_and_a_power_cycled_servo_is_reconfigured(rig):
+    rig.bus.set_voltage(3, 5.5)
+    rig.run(0.1)
+    diag = {d.name.split("/")[-1]: d for d in rig.driver.diagnostics()}
+    assert diag["left_shoulder_roll"].level == 1 and diag["left_shoulder_roll"].message == "reports input_voltage"
+    assert diag["left_shoulder_roll"].values["voltage_v"] == "5.5"
+    rig.bus.set_voltage(3, 12.0)
+    rig.bus.power_cycle(9)  # left wheel browns out: factory RAM, torque off
+    assert not rig.bus.servo(9).torque_enabled
+    rig.run(0.5)  # every servo's torque is looked at within 10 cycles
+    assert rig.bus.servo(9).torque_enabled and rig.bus.servo(9).wheel_mode
+    rig.driver.set_twist(0.05, 0.0, rig.now)
+    rig.run(0.1)
+    assert rig.bus.wheel_speeds()["left_wheel"] == pytest.approx(0.05 / 0.033, rel=0.02)
+
+
+def test_status_return_level_one_configuration():
+    robot = load_robot("jimmy")
+    raw = copy.deepcopy(robot.raw)
+    raw["bus"]["status_return_level"] = 1
+    r = Rig(parse_robot(raw, robot.path))
+    try:
+        assert r.driver.start() == []
+        assert r.bus.servo(4).status_return_level == 1 and 4 in r.driver.bus.silent_writes
+        r.driver.request(1, "torso", angle=0.5)
+        r.run(3.0, until=r.finished(1))
+        assert [s for s, _ in r.states(1)] == [STARTED, DONE]
+        assert all(r.driver.bus.stat(i).timeouts == 0 for i in range(1, 11))  # no reply was awaited
+        r.driver.close()
+        again = RobotDriver.open(r.robot, r.bus.path)  # a restart finds them at level 1 already
+        assert again.start() == [] and again.bus.stat(4).timeouts == 0
+        again.close()
+    finally:
+        r.bus.close()

@@ -260,3 +260,17 @@ def test_for_robot_builds_the_joint_view():
         assert bus.wheel_speeds() == {"left_wheel": 0.0, "right_wheel": 0.0}
         assert os.path.exists(bus.path) and not any(bus.joint_moving().values())
         assert math.isfinite(sum(bus.joint_velocities().values()))
+
+
+def test_lock_input_voltage_and_power_cycle(rig):
+    bus, port, ph = rig
+    ph.write1ByteTxRx(port, 1, 25, 1)  # LED on (RAM)
+    assert ph.write1ByteTxRx(port, 1, 47, 1) == (COMM_SUCCESS, 0)  # lock EEPROM
+    assert ph.write1ByteTxRx(port, 1, 5, 10) == (COMM_SUCCESS, ERR_RANGE)
+    assert ph.write1ByteTxRx(port, 1, 47, 0) == (COMM_SUCCESS, ERR_RANGE)  # only a power cycle unlocks
+    bus.set_voltage(1, 5.0)
+    assert ph.read1ByteTxRx(port, 1, 42) == (50, COMM_SUCCESS, 0x01)  # input voltage error bit
+    bus.set_voltage(1, 12.0)
+    bus.power_cycle(1)
+    assert ph.read1ByteTxRx(port, 1, 47)[0] == 0 and ph.read1ByteTxRx(port, 1, 25)[0] == 0
+    assert ph.write1ByteTxRx(port, 1, 5, 10) == (COMM_SUCCESS, 0)

@@ -24,6 +24,8 @@ of the bus (the simulated world, tests, the benchmark)::
     bus.unplug(id) / bus.plug(id)                      # the servo stops / resumes answering
     bus.block(id)            # obstacle: the servo stalls -> overload alarm (alarm shutdown)
     bus.overheat(id, 80.0)   # above the temperature limit -> overheating alarm
+    bus.set_voltage(id, 5.0) # outside 6..14 V -> input voltage error bit
+    bus.power_cycle(id)      # RAM back to defaults (torque off, lock cleared), EEPROM kept
     bus.clear_faults()
 
     bus.emulate_timing = False   # answer at once instead of after return delay + wire time

@@ -206,6 +206,16 @@ class VirtualBus:
         with self.lock:
             self.servo(dxl_id).set_temperature(celsius)
 
+    def set_voltage(self, dxl_id: int, volts: float) -> None:
+        """Supply voltage at the servo; outside its limits (6.0..14.0 V) it reports input voltage."""
+        with self.lock:
+            self.servo(dxl_id).set_voltage(volts)
+
+    def power_cycle(self, dxl_id: int) -> None:
+        """Power off and on: RAM back to defaults (torque off, lock cleared), EEPROM kept."""
+        with self.lock:
+            self.servo(dxl_id).power_cycle()
+
     # -- clock -------------------------------------------------------------------------------------
 
     def step(self, dt: float) -> None:

@@ -172,6 +172,12 @@ class VirtualAX12:
         self._check_alarms()
         self._sync_registers()
 
+    def set_voltage(self, volts: float) -> None:
+        """Change the supply voltage (outside the voltage limits: the input voltage error bit)."""
+        self.voltage = float(volts)
+        self._check_alarms()
+        self._sync_registers()
+
     # -- instructions ---------------------------------------------------------------------------
 
     def handle(self, packet: Packet) -> Reply | None:
@@ -248,7 +254,8 @@ class VirtualAX12:
             old = self.get(item.name)
             if value == old:
                 continue
-            if not item.writable or (item.eeprom and self.get("lock")):
+            locked = item.eeprom or item.name == "lock"  # lock itself clears only at power-off
+            if not item.writable or (locked and self.get("lock")):
                 error |= ERR_RANGE
                 continue
             if not item.low <= value <= item.maximum:
@@ -276,6 +283,19 @@ class VirtualAX12:
             self._set("torque_enable", 1)
         elif name == "max_torque":
             self._set("torque_limit", value)
+
+    def power_cycle(self) -> None:
+        """RAM area back to its defaults (EEPROM kept); torque limit from max torque."""
+        eeprom = bytes(self.memory[:24])
+        self.memory = self.table.defaults()
+        self.memory[:24] = eeprom
+        self._set("torque_limit", self.get("max_torque"))
+        self._set("goal_position", max(0, min(1023, int(round(self._position)))))
+        self._registered = None
+        self._alarm_latched = False
+        self._overload = False
+        self._velocity = 0.0
+        self._sync_registers()
 
     def _factory_reset(self) -> None:
         self.memory = self.table.defaults()

@@ -132,6 +132,7 @@ class RobotDriver:
         self._twist_at: float | None = None
         self._wheel_command: dict[str, int] = {}
         self._last_tick: float | None = None
+        self._torque_turn = -1
         self.timed_out_twists = 0
 
     @classmethod
@@ -201,20 +202,32 @@ class RobotDriver:
     def configure(self, s: ServoState) -> None:
         """Return delay, status return level, mode (angle limits), compliance, torque limit, torque on."""
         b, d, bus = self.robot.bus, self.robot.servo_defaults, self.bus
-        bus.write(s.id, "return_delay_time", int(b["return_delay_us"]) // 2)
-        bus.write(s.id, "status_return_level", b["status_return_level"])
-        if b["status_return_level"] < 2:
-            bus.silent_writes.add(s.id)
+        # EEPROM items are written only when they differ: EEPROM wears out, RAM does not.
+        eeprom = {
+            "return_delay_time": int(b["return_delay_us"]) // 2,
+            "status_return_level": b["status_return_level"],
+            "alarm_shutdown": ALARMS,  # overload and overheating switch torque off (factory 36)
+        }
+        if s.is_wheel:
+            eeprom.update(cw_angle_limit=0, ccw_angle_limit=0)
+        else:
+            eeprom["cw_angle_limit"], eeprom["ccw_angle_limit"] = s.spec.limit_units()
+        _, current = bus.read(s.id, *eeprom)
+        if current["status_return_level"] < 2:
+            bus.silent_writes.add(s.id)  # until it is raised below, its writes get no reply
+        else:
+            bus.silent_writes.discard(s.id)
+        for name, value in eeprom.items():
+            if current[name] != value:
+                bus.write(s.id, name, value)
+                if name == "status_return_level":
+                    (bus.silent_writes.add if value < 2 else bus.silent_writes.discard)(s.id)
         torque = max(1, min(1023, int(round(d.get("torque_limit", 1.0) * 1023))))
         if s.is_wheel:
-            bus.write(s.id, "cw_angle_limit", 0)
-            bus.write(s.id, "ccw_angle_limit", 0)
             bus.write(s.id, "moving_speed", 0)
             self._wheel_command[s.name] = 0
         else:
             cw, ccw = s.spec.limit_units()
-            bus.write(s.id, "cw_angle_limit", cw)
-            bus.write(s.id, "ccw_angle_limit", ccw)
             for side in ("cw", "ccw"):
                 bus.write(s.id, f"{side}_compliance_margin", int(d.get("compliance_margin", 1)))
                 bus.write(s.id, f"{side}_compliance_slope", int(d.get("compliance_slope", 32)))
@@ -266,6 +279,7 @@ class RobotDriver:
             dt = 0.0 if self._last_tick is None else max(0.0, now - self._last_tick)
             self._last_tick = now
             self._read_all(now)
+            self._check_torque()
             self._handle_alarms(now)
             self._advance_action(now)
             self._drive(now)
@@ -290,6 +304,33 @@ class RobotDriver:
             s.moving = bool(values["moving"])
             s.error = error
             s.updated = now
+
+    def _check_torque(self) -> None:
+        """Each cycle one servo, in turn, is asked whether its torque is on.
+
+        A servo that browned out and restarted answers normally but limp, with factory RAM
+        (torque off); nothing in its status says so, so the driver looks and reconfigures it.
+        """
+        present = [s for s in self.servos.values() if s.present and not s.torque_off and not s.alarm]
+        if not present:
+            return
+        self._torque_turn = (self._torque_turn + 1) % len(present)
+        s = present[self._torque_turn]
+        try:
+            if self.bus.read_item(s.id, "torque_enable"):
+                return
+        except DynamixelError as exc:
+            self._failed(s, exc, self._last_tick or 0.0)
+            return
+        if s.error & ALARMS:
+            return  # an alarm shut it down: _handle_alarms deals with that
+        log.warning("%s (id %d) has torque off without an alarm (power cycle?): reconfiguring it", s.name, s.id)
+        s.last_problem = "found with torque off (power cycle?); reconfigured"
+        if self._running and s.name in self._running.plan.joints:
+            self._fail_running(f"servo {s.name} (id {s.id}) lost its settings (power cycle?)")
+        self._configure_quietly(s)
+        if s.is_wheel:
+            self._wheel_command.pop(s.name, None)
 
     def _failed(self, s: ServoState, exc: DynamixelError, now: float) -> None:
         stats = self.bus.stat(s.id)
