@@ -41,26 +41,34 @@ def test_blob_detector_node_reports_the_playground_with_the_measured_neck_angle(
     with start_node("blob_detector", "-r", "__ns:=/jimmy") as node, \
          TopicPublisher("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as images, \
          TopicPublisher("/jimmy/joint_states", "sensor_msgs/msg/JointState", qos_profile_sensor_data) as js, \
-         TopicListener("/jimmy/blobs", "playmates_msgs/msg/BlobArray", qos_profile_sensor_data) as blobs, \
-         TopicListener("/jimmy/blobs/debug_image", "sensor_msgs/msg/Image", qos_profile_sensor_data) as debug:
+         TopicListener("/jimmy/blobs", "playmates_msgs/msg/BlobArray", qos_profile_sensor_data) as blobs:
         node.wait_for_line("detecting pink", timeout=20)
         images.wait_for_subscribers(1)
         js.wait_for_subscribers(1)
         blobs.wait_for_publishers(1)
-        debug.wait_for_publishers(1)
         stamp = 1000.0
 
-        def tick() -> bool:
+        def tick(debug=None) -> bool:
             nonlocal stamp
             js.publish(joints)
             js.spin_for(0.02)
             stamp += 0.1
             images.publish(image_msg(frame.image, stamp))
             blobs.spin_for(0.1)
-            debug.spin_for(0.01)
-            return any(abs(m.neck_angle - tilt) < 1e-6 for m in blobs.messages) and bool(debug.messages)
+            if debug is not None:
+                debug.spin_for(0.01)
+            return any(abs(m.neck_angle - tilt) < 1e-6 for m in blobs.messages) and (debug is None or bool(debug.messages))
 
-        wait_until(tick, 15, interval=0.0, what="blobs computed with the measured neck angle, and a debug image")
+        wait_until(tick, 15, interval=0.0, what="blobs computed with the measured neck angle")
+        # Nobody looks at the debug image yet: it is not drawn.
+        assert node.count_lines("publishing blobs/debug_image") == 0
+        with TopicListener("/jimmy/blobs/debug_image", "sensor_msgs/msg/Image", qos_profile_sensor_data) as debug:
+            debug.wait_for_publishers(1)
+            wait_until(lambda: tick(debug), 15, interval=0.0, what="a debug image once subscribed")
+        assert node.count_lines("publishing blobs/debug_image") == 1
+        # The viewer goes away: drawing stops.
+        wait_until(lambda: tick() and node.count_lines("not drawing it") >= 1, 15, interval=0.0,
+                   what="the node to notice the debug image has no subscriber left")
     msg = next(m for m in blobs.messages if abs(m.neck_angle - tilt) < 1e-6)
     assert msg.header.frame_id == "camera"
     found = sorted((b.colour, b.size_class) for b in msg.blobs)

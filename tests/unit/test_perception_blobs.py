@@ -168,3 +168,13 @@ def test_debug_image_marks_every_blob(renderer, detector):
         # The outline is drawn in the colour's display colour on the box's top edge.
         edge = debug[y, x + w // 2]
         assert tuple(int(c) for c in edge) == TEMPLATES.colours[b.colour].display
+
+
+@pytest.mark.parametrize("y", [0.40, 0.44], ids=["88%-in-view", "53%-in-view"])
+def test_object_cut_by_the_image_border(renderer, detector, y):
+    frame = renderer.render([SceneObject(0.80, y, "green", LARGE, "large-green", "large")], HOME,
+                            Lighting(1.0), noise=3.0, rng=np.random.default_rng(4))
+    assert frame.truth[0].visible_fraction < 0.9
+    (blob,) = detector.detect(frame.image, HOME.neck_tilt)
+    assert blob.bbox[0] == 0
+    check([blob], frame.truth)

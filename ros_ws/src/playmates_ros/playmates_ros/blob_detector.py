@@ -55,6 +55,7 @@ class BlobDetectorNode(Node):
         self.create_subscription(Image, "camera/image_raw", self.on_image, qos_profile_sensor_data)
         self.create_subscription(JointState, "joint_states", self.on_joints, qos_profile_sensor_data)
         self._bad_frames = 0
+        self._debugging = False
         self.get_logger().info(
             f"detecting {', '.join(templates.colours)} in {self.resolve_topic_name('camera/image_raw')}; "
             f"neck tilt from joint_states[{self.neck_joint}], {self.neck_param:.2f} rad until then")
@@ -112,7 +113,13 @@ class BlobDetectorNode(Node):
         out.neck_angle = float(neck)
         out.blobs = [self._blob_msg(b) for b in blobs]
         self.blobs_pub.publish(out)
-        if self.debug_enabled or self.debug_pub.get_subscription_count() > 0:
+        wanted = self.debug_enabled or self.debug_pub.get_subscription_count() > 0
+        if wanted != self._debugging:
+            # Drawing costs a copy of the frame; it is only done while someone looks.
+            self._debugging = wanted
+            self.get_logger().info("publishing blobs/debug_image" if wanted
+                                   else "no one subscribes to blobs/debug_image: not drawing it")
+        if wanted:
             debug = fill_image(Image(), draw_blobs(image, blobs, self.detector.templates))
             debug.header = msg.header
             self.debug_pub.publish(debug)
