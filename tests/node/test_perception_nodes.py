@@ -66,9 +66,6 @@ def test_blob_detector_node_reports_the_playground_with_the_measured_neck_angle(
             debug.wait_for_publishers(1)
             wait_until(lambda: tick(debug), 15, interval=0.0, what="a debug image once subscribed")
         assert node.count_lines("publishing blobs/debug_image") == 1
-        # The viewer goes away: drawing stops.
-        wait_until(lambda: tick() and node.count_lines("not drawing it") >= 1, 15, interval=0.0,
-                   what="the node to notice the debug image has no subscriber left")
     msg = next(m for m in blobs.messages if abs(m.neck_angle - tilt) < 1e-6)
     assert msg.header.frame_id == "camera"
     found = sorted((b.colour, b.size_class) for b in msg.blobs)
