@@ -8,13 +8,15 @@ functions the per-interaction API uses (playmates.attention, playmates.strategie
 playmates.partner), then every repetition's training set is fitted with
 :func:`playmates.learner.fit_model` and scored by playmates.metrics.
 
-Randomness: each repetition has three generators (learner, partner, world) seeded from
-``SeedSequence(seed, spawn_key=(condition key, repetition))``. The condition key leaves out the
+Randomness: each repetition has one generator seeded from
+``SeedSequence(seed, spawn_key=(condition key, repetition))``, shared by the learner's
+selection and updates, the world's outcome noise and the partner, in a fixed order per step. The condition key leaves out the
 variant, the noise level, the classifier and whether partner data is trained, so those
 comparisons are paired (common random numbers), and a result never depends on how the
 repetitions were split over processes. Every step consumes a fixed count of numbers from each
-generator (see playmates.attention.selection_draws, playmates.strategies.update_draws,
-playmates.partner.PARTNER_DRAWS, one per outcome), which is why the reference loop in
+kind (see :func:`step_draws`: playmates.attention.selection_draws, one per outcome,
+playmates.partner.PARTNER_DRAWS, playmates.strategies.update_draws), which is why the
+reference loop in
 playmates.experiments.reference reproduces this module's results exactly.
 """
 
@@ -41,7 +43,7 @@ from playmates.metrics import evaluate
 from playmates.partner import PARTNER_DRAWS, PartnerBehaviour, choose_batch
 from playmates.strategies import SOCIAL, STRATEGIES, TABLE6, VARIANTS, update_batch, update_draws
 
-__all__ = ["Condition", "ConditionResult", "run_condition", "rep_generators", "systematic",
+__all__ = ["Condition", "ConditionResult", "run_condition", "rep_generator", "systematic",
            "get_domain", "get_environment", "METRICS"]
 
 METRICS = ("recall", "accuracy", "precision", "correct_decision")
@@ -123,10 +125,17 @@ def get_environment(cond: Condition) -> Environment:
     return _environment(cond.domain, cond.setting, cond.objects, cond.actions, cond.shared_distance)
 
 
-def rep_generators(seed: int, cond: Condition, rep: int) -> tuple[np.random.Generator, ...]:
-    """(learner, partner, world) generators of repetition ``rep`` of ``cond``."""
-    ss = np.random.SeedSequence(int(seed), spawn_key=(cond.key(), int(rep)))
-    return tuple(np.random.default_rng(s) for s in ss.spawn(3))
+def rep_generator(seed: int, cond: Condition, rep: int) -> np.random.Generator:
+    """The generator of repetition ``rep`` of ``cond``: ``SeedSequence(seed, (key, rep))``."""
+    return np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(cond.key(), int(rep))))
+
+
+def step_draws(cond: Condition) -> int:
+    """Uniform numbers one step of an episode consumes, in the order of the reference loop:
+    selection, own outcome, [partner demonstration, its outcome,] update."""
+    dom = get_domain(cond.domain, cond.shared_distance)
+    partner = PARTNER_DRAWS + 1 if cond.social else 0
+    return selection_draws(dom) + 1 + partner + update_draws(dom)
 
 
 @dataclass
@@ -155,36 +164,35 @@ def simulate(cond: Condition, seed: int, reps: range) -> dict[str, np.ndarray]:
     dom = get_domain(cond.domain, cond.shared_distance)
     env = get_environment(cond)
     n_reps, horizon = len(reps), max(cond.checkpoints)
-    k_sel, k_upd = selection_draws(dom), update_draws(dom)
-    gens = [rep_generators(seed, cond, r) for r in reps]
-    init = np.stack([g[0].random(dom.n_values) for g in gens]).reshape(n_reps, dom.n_values)
-    lu = np.stack([g[0].random((horizon, k_sel + k_upd)) for g in gens]).reshape(
-        n_reps, horizon, k_sel + k_upd)
-    social = cond.social
-    wu = np.stack([g[2].random((horizon, 2 if social else 1)) for g in gens]).reshape(
-        n_reps, horizon, 2 if social else 1)
+    k_sel, social = selection_draws(dom), cond.social
+    gens = [rep_generator(seed, cond, r) for r in reps]
+    init = np.stack([g.random(dom.n_values) for g in gens]).reshape(n_reps, dom.n_values)
+    u = np.stack([g.random((horizon, step_draws(cond))) for g in gens]).reshape(
+        n_reps, horizon, step_draws(cond))
+    c_own = k_sel
+    c_partner = c_own + 1
+    c_upd = c_partner + (PARTNER_DRAWS + 1 if social else 0)
     if social:
         partner = PartnerBehaviour(cond.partner)
         pools = partner.check(env)
-        pu = np.stack([g[1].random((horizon, PARTNER_DRAWS)) for g in gens]).reshape(
-            n_reps, horizon, PARTNER_DRAWS)
     out = {k: np.zeros((n_reps, horizon), dtype=np.intp) for k in ("obj", "act", "pobj", "pact", "kind")}
     out["sound"] = np.zeros((n_reps, horizon), bool)
     out["psound"] = np.zeros((n_reps, horizon), bool)
     sal = init
     n_obj = dom.n_objects
     for t in range(horizon):
-        keys = lu[:, t, :k_sel]
+        keys = u[:, t, :k_sel]
         o = select_objects(sal, dom, keys[:, :n_obj])
         a = select_actions(sal, dom, keys[:, n_obj:])
-        s = env.truth[o, a] != (wu[:, t, 0] < cond.noise)
+        s = env.truth[o, a] != (u[:, t, c_own] < cond.noise)
         partner_obs = None
         if social:
-            kind, po, pa = choose_batch(partner.cumulative, pools, pu[:, t])
-            ps = env.truth[po, pa] != (wu[:, t, 1] < cond.noise)
+            kind, po, pa = choose_batch(partner.cumulative, pools,
+                                        u[:, t, c_partner:c_partner + PARTNER_DRAWS])
+            ps = env.truth[po, pa] != (u[:, t, c_partner + PARTNER_DRAWS] < cond.noise)
             partner_obs = (po, pa, ps)
             out["pobj"][:, t], out["pact"][:, t], out["psound"][:, t], out["kind"][:, t] = po, pa, ps, kind
-        sal = update_batch(sal, dom, cond.strategy, lu[:, t, k_sel:], own=(o, a, s),
+        sal = update_batch(sal, dom, cond.strategy, u[:, t, c_upd:], own=(o, a, s),
                            partner=partner_obs, variant=cond.variant)
         out["obj"][:, t], out["act"][:, t], out["sound"][:, t] = o, a, s
     return out
@@ -232,7 +240,8 @@ def run_condition(cond: Condition, seed: int, reps: range) -> ConditionResult:
 
 
 def systematic(objects: str, actions: str, seed: int, folds: int = 20,
-               classifier: str = "svm", domain: str = "study") -> dict[str, float]:
+               classifier: str = "svm", domain: str = "study",
+               engine: str = "libsvm") -> dict[str, float]:
     """Sect. 4.2.1: the systematic data set (every pair once), ``folds``-fold cross-validation.
 
     Stratified folds, predictions pooled over the folds (as WEKA reports a cross-validation).
@@ -250,9 +259,9 @@ def systematic(objects: str, actions: str, seed: int, folds: int = 20,
 
     warnings.filterwarnings("ignore", "The least populated class", UserWarning)
     for train, test in StratifiedKFold(folds, shuffle=True, random_state=rs).split(x, y):
-        model = fit_model(x[train], y[train], classifier)
+        model = fit_model(x[train], y[train], classifier, engine=engine)
         predicted[test] = model.predict(x[test])
-    full = fit_model(x, y, classifier)
+    full = fit_model(x, y, classifier, engine=engine)
     res = evaluate(np.where(predicted, 1.0, -1.0), y, 0.0)
     decision = evaluate(full.scores(x), y, full.threshold)["correct_decision"]
     return {"recall": float(res["recall"]), "accuracy": float(res["accuracy"]),

@@ -21,7 +21,7 @@ from playmates.experiments.core import (
     ConditionResult,
     get_domain,
     get_environment,
-    rep_generators,
+    rep_generator,
 )
 from playmates.learner import Learner
 from playmates.metrics import evaluate
@@ -36,29 +36,31 @@ def run_episode(cond: Condition, seed: int, rep: int, engine: str = "sklearn"
     """Play repetition ``rep`` of ``cond``; return metrics[classifier][metric] per checkpoint."""
     dom = get_domain(cond.domain, cond.shared_distance)
     env = get_environment(cond).with_noise(cond.noise)
-    learner_rng, partner_rng, world_rng = rep_generators(seed, cond, rep)
+    # One generator per repetition: the learner, the world and the partner draw from it in
+    # the order of the steps below (core.step_draws).
+    rng = rep_generator(seed, cond, rep)
     strategy = Strategy(cond.strategy, cond.variant)
     partner = PartnerBehaviour(cond.partner) if cond.social else None
     learners = {c: Learner(dom, c, cond.class_weight, engine=engine) for c in cond.classifiers}
     sal = Saliencies(dom)
-    strategy.initialize(sal, learner_rng)
+    strategy.initialize(sal, rng)
     out = {c: {m: [] for m in METRICS} for c in cond.classifiers}
     out["positives"] = {"svm": []}
     truth = env.truth.ravel()
     for t in range(max(cond.checkpoints)):
-        obj, action = sal.select(learner_rng)
-        own = Interaction(obj.id, str(action), env.outcome(obj, action, world_rng), "self")
+        obj, action = sal.select(rng)
+        own = Interaction(obj.id, str(action), env.outcome(obj, action, rng), "self")
         seen = None
         for lr in learners.values():
             lr.add(own)
         if partner is not None:
-            _kind, pobj, paction = partner.demonstrate(env, partner_rng)
-            seen = Interaction(pobj.id, str(paction), env.outcome(pobj, paction, world_rng),
+            _kind, pobj, paction = partner.demonstrate(env, rng)
+            seen = Interaction(pobj.id, str(paction), env.outcome(pobj, paction, rng),
                                "partner")
             if cond.partner_in_training:
                 for lr in learners.values():
                     lr.add(seen)
-        strategy.update(sal, learner_rng, own=own, partner=seen)
+        strategy.update(sal, rng, own=own, partner=seen)
         if t + 1 in cond.checkpoints:
             for c, lr in learners.items():
                 lr.fit()

@@ -18,7 +18,7 @@ __all__ = ["run", "run_systematic", "default_processes"]
 
 log = logging.getLogger(__name__)
 
-BLOCK = 50  # repetitions per task: small enough to balance two cores, large enough to vectorise
+BLOCK = 200  # repetitions per task: the per-step cost of numpy calls is paid once per block
 
 
 def default_processes() -> int:
