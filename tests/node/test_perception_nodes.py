@@ -99,8 +99,8 @@ def test_sound_detector_node_turns_audio_chunks_into_events():
             start = t0 + i * block / rate
             msg.header.stamp.sec, msg.header.stamp.nanosec = int(start), int(round((start % 1) * 1e9))
             pub.publish(msg)
-            if i % 25 == 0:
-                pub.spin_for(0.01)  # pace a little: 50 chunks of history are kept per reader
+            if i % 10 == 0:
+                pub.spin_for(0.02)  # pace it: the reliable writer keeps only the last 50 chunks
         events.wait_for(3, timeout=15)
         node.wait_for_line("sound at", timeout=5)
     heard = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 - t0 for m in events.messages]

@@ -65,3 +65,9 @@ def test_snr_curve_draws_the_plot(tmp_path, capsys):
 def test_bad_sweep_is_explained(tmp_path, capsys):
     assert main(["perception", "snr-curve", "--out", str(tmp_path / "x.png"), "--snr", "10:0:1"]) == 1
     assert "need step > 0 and stop >= start" in capsys.readouterr().err
+
+
+def test_devices_lists_cameras_and_microphones(capsys):
+    assert main(["perception", "devices"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("cameras: ") and "\nmicrophones: " in out
