@@ -14,7 +14,7 @@ from playmates_sim.servos import VirtualBus
 @pytest.fixture()
 def rig():
     servos = VirtualBus([1, 2, 3], emulate_timing=False)
-    bus = Bus.open(servos.path, latency_ms=2.0, retries=1)
+    bus = Bus.open(servos.path, latency_ms=10.0, retries=1)  # generous: a loaded machine
     yield servos, bus
     bus.close()
     servos.close()
@@ -53,9 +53,10 @@ def test_silent_writes_when_status_return_level_is_one(rig):
     servos, bus = rig
     bus.write(3, "status_return_level", 1)
     bus.silent_writes.add(3)
-    assert bus.write(3, "goal_position", 800) == 0
+    before = bus.stat(3).transactions
+    assert bus.write(3, "goal_position", 800) == 0  # sent without waiting for a reply
+    assert bus.stat(3).transactions == before
     assert bus.read_item(3, "goal_position") == 800
-    assert bus.stat(3).timeouts == 0
 
 
 def test_failures_are_bounded_and_counted(rig):

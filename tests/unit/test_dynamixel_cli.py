@@ -4,8 +4,24 @@ from __future__ import annotations
 
 import pytest
 
-from playmates.cli import main
+import argparse
+import sys
+
+from playmates.dynamixel.cli import register
+from playmates.errors import PlaymatesError
 from playmates_sim.servos import VirtualBus
+
+
+def main(argv):
+    """``playmates`` with only this subcommand (the other modules are not under test here)."""
+    parser = argparse.ArgumentParser(prog="playmates")
+    register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except PlaymatesError as exc:  # as playmates.cli.main reports it
+        print(f"playmates: error: {exc}", file=sys.stderr)
+        return 1
 
 
 @pytest.fixture()

@@ -129,9 +129,8 @@ class Bus:
                     stats.corrupt += 1
                 else:
                     break
-                # Let a half-sent reply finish before the retry so its tail is not taken for ours.
-                time.sleep(0.0005)
-                self.port.clearPort()
+                # A late or half-sent reply must not be taken for the retry's.
+                self._drain()
             stats.failures += 1
             stats.consecutive_failures += 1
         raise DynamixelError(
@@ -139,6 +138,13 @@ class Bus:
             f"{self.packet.getTxRxResult(last).removeprefix('[TxRxResult] ')} "
             f"(check the id, baud rate {self.baudrate}, power and cabling)",
         )
+
+    def _drain(self) -> None:
+        if hasattr(self.port, "drain"):
+            self.port.drain()
+        else:  # DynamixelSDK's own PortHandler
+            time.sleep(0.001)
+            self.port.clearPort()
 
     def ping(self, dxl_id: int, retries: int | None = None) -> int:
         """Return the model number of ``dxl_id``; DynamixelError if it does not answer."""

@@ -67,6 +67,26 @@ class Port(PortHandler):
         return bytes(data)
 
 
+    def drain(self, quiet: float = 0.001, limit: float = 0.02) -> int:
+        """Discard bytes until the line has been quiet for ``quiet`` s (at most ``limit`` s).
+
+        After a timeout a late reply may still be on its way; taken for the next instruction's
+        reply it would corrupt that one too.
+        """
+        fd = self.ser.fileno()
+        dropped = 0
+        deadline = time.perf_counter() + limit
+        while (left := deadline - time.perf_counter()) > 0:
+            ready, _, _ = select.select([fd], [], [], min(quiet, left))
+            if not ready:
+                break
+            try:
+                dropped += len(os.read(fd, 4096))
+            except OSError:
+                break
+        return dropped
+
+
 def open_port(path: str, baudrate: int, latency_ms: float = 16.0) -> Port:
     """Open ``path`` at ``baudrate``; raise DynamixelError that says how to fix a failure."""
     port = Port(path, latency_ms=latency_ms)
