@@ -25,7 +25,7 @@ servo_defaults:               # written to every joint servo at configure
 #  shoulder_pitch 0 = arm hanging down, + = arm swings forward/up (pi/2: pointing forward);
 #  shoulder_roll  0 = arm in the sagittal plane, + = arm swings in, toward the midline;
 #  elbow          0 = straight, + = forearm flexes forward/up;
-#  torso_yaw      + = counter-clockwise seen from above;  neck_tilt + = looks up.
+#  torso_yaw      + = counter-clockwise seen from above;  neck_tilt + = looks down (REP 103: + about the y axis).
 joints:
   - {name: left_shoulder_pitch,  id: 1, direction: 1,  offset: 0.03, min: -0.6, max: 2.0}
   - {name: right_shoulder_pitch, id: 2, direction: -1, offset: 0.0,  min: -0.6, max: 2.0}
@@ -34,7 +34,7 @@ joints:
   - {name: left_elbow,           id: 5, direction: 1,  offset: 0.0,  min: -0.2, max: 1.6}
   - {name: right_elbow,          id: 6, direction: -1, offset: 0.0,  min: -0.2, max: 1.6}
   - {name: torso_yaw,            id: 7, direction: 1,  offset: -0.02, min: -1.3, max: 1.3}
-  - {name: neck_tilt,            id: 8, direction: -1, offset: 0.05, min: -0.7, max: 0.7}
+  - {name: neck_tilt,            id: 8, direction: 1,  offset: 0.05, min: -0.7, max: 0.7}
 
 wheels:
   left_wheel:  {id: 9,  direction: 1}    # + servo output (CCW) drives this wheel forward
@@ -55,7 +55,7 @@ geometry:
 
 poses:
   home: {left_shoulder_pitch: 0.0, right_shoulder_pitch: 0.0, left_shoulder_roll: 0.0,
-         right_shoulder_roll: 0.0, left_elbow: 0.3, right_elbow: 0.3, torso_yaw: 0.0, neck_tilt: -0.3}
+         right_shoulder_roll: 0.0, left_elbow: 0.3, right_elbow: 0.3, torso_yaw: 0.0, neck_tilt: 0.3}
 
 # Action parameter values and their nominal physical values (docs/architecture.md). The
 # simulated world classifies what the servos did with bin edges halfway between these.
@@ -66,6 +66,7 @@ actions:
   poke:
     arm: right
     joint: right_shoulder_pitch             # the poking shoulder: it sweeps at the poke speed
+                                            # (into ready and back home at most half of it)
     ready: {right_shoulder_pitch: -0.4, right_shoulder_roll: 0.15, right_elbow: 0.0}
     sweep: [-0.4, 1.4]                      # shoulder pitch from -> to, rad
     speed: {slow: 1.0, medium: 3.0, fast: 6.0}   # peak shoulder speed, rad/s

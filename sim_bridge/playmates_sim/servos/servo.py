@@ -253,6 +253,8 @@ class VirtualAX12:
             value = int.from_bytes(new[item.address : item.address + item.size], "little")
             old = self.get(item.name)
             if value == old:
+                if item.name == "goal_position":
+                    self._written(item.name, value)  # the same goal still switches torque on
                 continue
             locked = item.eeprom or item.name == "lock"  # lock itself clears only at power-off
             if not item.writable or (locked and self.get("lock")):
