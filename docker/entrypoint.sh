@@ -5,19 +5,23 @@
 #   sim        the simulated hardware of both robots, serving their servo buses over TCP
 #   <command>  anything else, in the sourced environment (bash, ros2 topic list, playmates ...)
 # Arguments after the mode are added to the ros2 launch / playmates sim command line.
+# Sourcing this file only defines its functions (tests/unit/test_packaging_docker.py runs the
+# servo bus bridge that way).
 set -euo pipefail
-
-# ROS's setup scripts read unset variables; source them before turning -u back on.
-set +u
-# shellcheck source=/dev/null
-source "/opt/ros/${ROS_DISTRO}/setup.bash" --
-# shellcheck source=/dev/null
-source /opt/playmates/ros_ws/install/setup.bash --
-set -u
 
 die() {
   echo "playmates-entrypoint: error: $*" >&2
   exit 1
+}
+
+setup_environment() {
+  # ROS's setup scripts read unset variables; source them with -u off.
+  set +u
+  # shellcheck source=/dev/null
+  source "/opt/ros/${ROS_DISTRO}/setup.bash" --
+  # shellcheck source=/dev/null
+  source /opt/playmates/ros_ws/install/setup.bash --
+  set -u
 }
 
 robot_name() {
@@ -43,55 +47,89 @@ need_device() {
   [ -e "$path" ] || die "no ${what} at ${path}: pass it in with '${option}' (and see hw/ for the udev rules on the host)"
 }
 
-mode="${1:-robot}"
-[ $# -gt 0 ] && shift
+# The virtual servos live behind a pseudo-terminal in the sim container, which another
+# container cannot open: socat carries the bytes over TCP, and on the robot side makes a pty at
+# the usual device path, so the dynamixel node opens /dev/ttyUSB0 exactly as on the robot.
+# "rawer", not socat's obsolete "raw": that one leaves a pty canonical, and servo replies would
+# wait for a newline that never comes.
 
-case "$mode" in
-  robot)
-    robot="$(robot_name)"
-    need_device "${SERVO_DEVICE:-/dev/ttyUSB0}" "--device ${SERVO_DEVICE:-/dev/ttyUSB0}" "Dynamixel servo bus"
-    need_device "${CAMERA_DEVICE:-/dev/video0}" "--device ${CAMERA_DEVICE:-/dev/video0}" "webcam"
-    need_device /dev/snd "--device /dev/snd --group-add audio" "sound device"
-    echo "playmates-entrypoint: ${robot} on real hardware (RMW ${RMW_IMPLEMENTATION}, domain ${ROS_DOMAIN_ID:-0})"
-    exec ros2 launch playmates_ros graph.launch.py graph:="${GRAPH:-robot}" robot:="$robot" "$@"
-    ;;
+serve_servo_bus() {
+  # Sim side, runs until killed: serve the bridge's pty LINK on tcp PORT.
+  local link="$1" port="$2"
+  # Listen only once the bridge has made the link: robots take an open port as "bus ready".
+  until [ -e "$link" ]; do sleep 0.1; done
+  # One connection at a time (max-children=1): two readers of one pty steal each other's
+  # replies. A robot that reconnects (its container restarted) waits in the listen queue until
+  # the previous connection has ended, instead of being accepted and then reset; -t 0.05 ends
+  # a finished connection at once (socat's default lingers 0.5 s, and the robot's first
+  # requests would time out meanwhile).
+  while true; do
+    socat -t 0.05 "TCP-LISTEN:${port},reuseaddr,fork,max-children=1,bind=${SIM_SERVO_BIND:-0.0.0.0}" \
+      "FILE:${link},rawer,ignoreeof" || sleep 0.2
+  done
+}
 
-  sim-robot)
-    robot="$(robot_name)"
-    host="${SIM_HOST:-sim}"
-    port="$(servo_tcp_port "$robot")"
-    device="${SERVO_DEVICE:-/dev/ttyUSB0}"
-    # The virtual servos live behind a pseudo-terminal in the sim container, which another
-    # container cannot open; socat makes a local pty at the usual device path and carries its
-    # bytes over TCP, so the dynamixel node opens /dev/ttyUSB0 exactly as on the robot.
-    # socat ends when the node closes the port (or the sim restarts): start it again.
-    ( while true; do
-        socat "PTY,link=${device},raw,echo=0" "TCP:${host}:${port},retry=60,interval=1" || sleep 1
-      done ) &
-    for _ in $(seq 1 50); do [ -e "$device" ] && break; sleep 0.1; done
-    need_device "$device" "the sim service" "simulated servo bus"
-    echo "playmates-entrypoint: ${robot} on simulated hardware (servos ${device} <- ${host}:${port})"
-    # Graph arguments that swap the hardware drivers for the simulated ones (words, split here).
-    read -r -a sim_arguments <<< "${SIM_GRAPH_ARGUMENTS:-sim:=true use_sim_time:=true}"
-    exec ros2 launch playmates_ros graph.launch.py graph:="${GRAPH:-robot}" robot:="$robot" \
-      "${sim_arguments[@]}" "$@"
-    ;;
+attach_servo_bus() {
+  # Robot side, runs until killed: a pty at DEVICE carrying the bus of HOST:PORT. socat opens
+  # its addresses in order, so the pty appears only once the sim serves the bus: the node's
+  # first requests are answered, not queued for a bus that is not there yet.
+  local device="$1" host="$2" port="$3"
+  echo "playmates-entrypoint: connecting ${device} to the simulated servo bus at ${host}:${port}" >&2
+  # socat ends when the connection does (the sim restarted): connect and make the pty again.
+  while true; do
+    socat "TCP:${host}:${port},retry=3000,interval=0.2" "PTY,link=${device},rawer" || sleep 0.2
+  done
+}
 
-  sim)
-    read -r -a robots <<< "${ROBOTS:-jimmy jenny}"
-    links=/run/playmates
-    for robot in "${robots[@]}"; do
+main() {
+  setup_environment
+  local mode="${1:-robot}"
+  [ $# -gt 0 ] && shift
+  case "$mode" in
+    robot)
+      local robot
+      robot="$(robot_name)"
+      need_device "${SERVO_DEVICE:-/dev/ttyUSB0}" "--device ${SERVO_DEVICE:-/dev/ttyUSB0}" "Dynamixel servo bus"
+      need_device "${CAMERA_DEVICE:-/dev/video0}" "--device ${CAMERA_DEVICE:-/dev/video0}" "webcam"
+      need_device /dev/snd "--device /dev/snd --group-add audio" "sound device"
+      echo "playmates-entrypoint: ${robot} on real hardware (RMW ${RMW_IMPLEMENTATION}, domain ${ROS_DOMAIN_ID:-0})"
+      exec ros2 launch playmates_ros graph.launch.py graph:="${GRAPH:-robot}" robot:="$robot" "$@"
+      ;;
+
+    sim-robot)
+      local robot host port device sim_arguments
+      robot="$(robot_name)"
+      host="${SIM_HOST:-sim}"
       port="$(servo_tcp_port "$robot")"
-      link="${links}/${robot}/ttyDXL"
-      # The bridge makes one pty per robot behind ${link}; socat opens it for each connection
-      # (fork), so a robot container that restarts finds its bus again.
-      socat "TCP-LISTEN:${port},reuseaddr,fork" "FILE:${link},raw,echo=0,ignoreeof" &
-      echo "playmates-entrypoint: serving ${robot}'s simulated servo bus ${link} on tcp port ${port}"
-    done
-    exec playmates sim --robots "${robots[@]}" --link-dir "$links" "$@"
-    ;;
+      device="${SERVO_DEVICE:-/dev/ttyUSB0}"
+      attach_servo_bus "$device" "$host" "$port" &
+      for _ in $(seq 1 1500); do [ -e "$device" ] && break; sleep 0.1; done
+      need_device "$device" "the sim service (SIM_HOST=${host})" "simulated servo bus"
+      echo "playmates-entrypoint: ${robot} on simulated hardware (servos ${device} <- ${host}:${port})"
+      # Graph arguments that swap the hardware drivers for the simulated ones (words, split here).
+      read -r -a sim_arguments <<< "${SIM_GRAPH_ARGUMENTS:-sim:=true use_sim_time:=true}"
+      exec ros2 launch playmates_ros graph.launch.py graph:="${GRAPH:-robot}" robot:="$robot" \
+        "${sim_arguments[@]}" "$@"
+      ;;
 
-  *)
-    exec "$mode" "$@"
-    ;;
-esac
+    sim)
+      local robots links robot
+      read -r -a robots <<< "${ROBOTS:-jimmy jenny}"
+      links=/run/playmates
+      for robot in "${robots[@]}"; do
+        serve_servo_bus "${links}/${robot}/ttyDXL" "$(servo_tcp_port "$robot")" &
+        echo "playmates-entrypoint: serving ${robot}'s simulated servo bus on tcp port $(servo_tcp_port "$robot")"
+      done
+      exec playmates sim --robots "${robots[@]}" --link-dir "$links" "$@"
+      ;;
+
+    *)
+      exec "$mode" "$@"
+      ;;
+  esac
+}
+
+# Run only when executed, not when sourced.
+if [ "${BASH_SOURCE[0]}" = "$0" ]; then
+  main "$@"
+fi

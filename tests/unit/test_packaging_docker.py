@@ -243,7 +243,7 @@ def entrypoint_modes() -> set[str]:
     """The case labels of the entry point's mode switch (``*`` runs any command)."""
     text = ENTRYPOINT.read_text()
     body = text[text.index('case "$mode" in'):]
-    return set(re.findall(r"^  ([a-z][a-z-]*)\)$", body, re.M))
+    return set(re.findall(r"^\s+([a-z][a-z-]*)\)$", body, re.M))
 
 
 @cache
@@ -307,8 +307,8 @@ def test_entrypoint_sim_command_is_accepted_by_the_playmates_cli():
     # socat serves the pty where the bridge links it.
     from playmates_sim.simulation import port_link
 
-    template = re.search(r'link="\$\{links\}/\$\{robot\}/([^"]*)"', ENTRYPOINT.read_text()).group(1)
-    links = re.search(r"^    links=(\S+)$", ENTRYPOINT.read_text(), re.M).group(1)
+    template = re.search(r'serve_servo_bus "\$\{links\}/\$\{robot\}/([^"]*)"', ENTRYPOINT.read_text()).group(1)
+    links = re.search(r"^\s+links=(\S+)$", ENTRYPOINT.read_text(), re.M).group(1)
     assert port_link("jimmy", links) == Path(links) / "jimmy" / template
 
 
@@ -334,3 +334,85 @@ def test_entrypoint_stops_with_a_clear_error_without_robot(mode, tmp_path):
                           timeout=30)
     assert done.returncode == 1
     assert "set ROBOT" in done.stderr and "-e ROBOT=jimmy" in done.stderr
+
+
+# --- the simulated servo bus between containers, for real --------------------------------------
+
+
+class Shell:
+    """``bash -c 'source entrypoint.sh; <command>'`` in its own process group, killed whole."""
+
+    def __init__(self, command: str, env: dict[str, str] | None = None) -> None:
+        import os
+
+        self.proc = subprocess.Popen(
+            ["bash", "-c", f'source "{ENTRYPOINT}"; {command}'],
+            env={**os.environ, **(env or {})}, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+            text=True, start_new_session=True,
+        )
+
+    def __enter__(self) -> "Shell":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        import os
+        import signal
+
+        # socat runs inside the function's loop: end the whole group, then reap.
+        try:
+            os.killpg(self.proc.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+        self.proc.wait(10)
+
+
+def free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_servo_bus_crosses_containers_through_the_entrypoints_bridge(tmp_path):
+    # The entry point's own serve_servo_bus (sim container) and attach_servo_bus (robot
+    # container), between the simulated bus (virtual AX-12s behind a pty) and a pty at the
+    # robot's device path, over loopback TCP. The SDK on the robot side must find every servo
+    # of hw/jimmy.yaml at once, also after the robot side restarts (its container restarting).
+    from support.processes import Process, wait_until
+
+    from playmates.dynamixel.bus import Bus
+    from playmates.dynamixel.robot import load_robot
+
+    assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
+    jimmy = load_robot("jimmy")
+    ids = [j.id for j in jimmy.joints] + [w.id for w in jimmy.wheels]
+    baudrate = yaml.safe_load((ROOT / "hw" / "jimmy.yaml").read_text())["bus"]["baudrate"]
+    port = free_port()
+    link = tmp_path / "run" / "jimmy" / "ttyDXL"
+    link.parent.mkdir(parents=True)  # the bridge makes <link-dir>/<robot>/ itself
+    device = tmp_path / "dev" / "ttyUSB0"
+    device.parent.mkdir(parents=True)
+
+    def scan_and_read() -> None:
+        # The project's driver at hw/jimmy.yaml's baud rate. This checks that the bytes cross,
+        # not how fast: the reply timeout is the SDK's default (16 ms latency, not the FTDI's
+        # 1 ms) and a transaction may be retried 10 times, so a stall of the loaded test
+        # machine (seen: ~200 ms, with the virtual bus directly too) is not taken for a fault.
+        with Bus.open(str(device), baudrate, latency_ms=16.0, retries=10) as bus:
+            found, missing = bus.scan(ids)
+            assert not missing, f"servos {missing} did not answer through the bridge"
+            assert set(found.values()) == {12}, f"model numbers {found} (AX-12A is 12)"
+            positions = [bus.read_item(ids[0], "present_position") for _ in range(20)]
+            assert all(0 <= p <= 1023 for p in positions)
+
+    # Listening bound to loopback here only (SIM_SERVO_BIND; the container listens on all).
+    with Shell(f'serve_servo_bus "{link}" {port}', env={"SIM_SERVO_BIND": "127.0.0.1"}):
+        with Process([sys.executable, "-m", "playmates_sim.servos", "--robot", "jimmy", "--link", str(link)],
+                     name="virtual servos") as servos:
+            servos.wait_for_line("/dev/pts", timeout=15)
+            for attempt in (1, 2):
+                with Shell(f'attach_servo_bus "{device}" 127.0.0.1 {port}'):
+                    wait_until(device.exists, 15, what=f"{device} from attach_servo_bus (start {attempt})")
+                    scan_and_read()
+                wait_until(lambda: not device.exists(), 10, what="socat to remove its pty link")
