@@ -8,7 +8,8 @@ same run (per colour: HSV conversion, cv2.inRange and cv2.connectedComponentsWit
 resolution, no merging); the renderer's ms per frame (the virtual camera's cost); and the sound
 detector's CPU seconds per second of audio and its detection latency (true onset -> the event
 is returned, in stream time). Floors from issue 4: blobs < 3 ms/frame, audio far faster than
-real time. Timings on a shared machine are noisy: medians of several rounds are printed.
+real time. Timings are CPU time (medians of several rounds), which a shared machine disturbs less than
+wall time.
 """
 
 from __future__ import annotations
@@ -59,12 +60,14 @@ def baseline_hsv_once(image: np.ndarray, templates) -> list:
 
 
 def per_call_ms(fn, items, rounds: int = 5) -> float:
+    """Median over rounds of CPU ms per call (process time: steadier than wall time when the
+    machine is shared; OpenCV runs single-threaded here, so the two agree on an idle machine)."""
     times = []
     for _ in range(rounds):
-        start = time.perf_counter()
+        start = time.process_time()
         for item in items:
             fn(item)
-        times.append((time.perf_counter() - start) / len(items) * 1e3)
+        times.append((time.process_time() - start) / len(items) * 1e3)
     return statistics.median(times)
 
 
@@ -88,6 +91,7 @@ def main() -> None:
     base = per_call_ms(lambda im: baseline(im, templates), frames)
     once = per_call_ms(lambda im: baseline_hsv_once(im, templates), frames)
     print("blob detector, 640x480 BGR, 4 colour templates, 6 objects + pole, noise 4 (cv2 threads: 1)")
+    print("  (CPU ms per frame)")
     print(f"  detector (HSV once, scale 2, merging, camera model): {ours:6.2f} ms/frame  ({1e3 / ours:5.0f} fps)")
     print(f"  baseline (per colour HSV + inRange + components):    {base:6.2f} ms/frame  ({1e3 / base:5.0f} fps)")
     print(f"  baseline with one shared HSV conversion:            {once:6.2f} ms/frame  ({1e3 / once:5.0f} fps)")
