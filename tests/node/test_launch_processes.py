@@ -25,7 +25,7 @@ class Launcher:
         environ = {**os.environ, **(env or {})}
         environ["PYTHONPATH"] = os.pathsep.join([str(FIXTURES), environ.get("PYTHONPATH", "")])
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "playmates.cli", "launch", str(graph), *args],
+            [sys.executable, "-m", "playmates.launch", str(graph), *args],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -255,3 +255,13 @@ def test_bad_arguments_are_refused_before_anything_starts(tmp_path, launch):
     launcher = launch(graph, "robto:=jenny")
     assert launcher.finish() == 1
     assert any("no argument 'robto' (did you mean 'robot'?)" in line for line in launcher.err)
+
+
+def test_talker_and_listener_per_robot_talk_over_dds(launch):
+    launcher = launch(FIXTURES / "talker_listener.yaml", "robots:=jimmy jenny")
+    for robot in ("jimmy", "jenny"):
+        launcher.wait_for(rf"^\[{robot}/ear\] listening as /{robot}/ear$", timeout=20)
+        launcher.wait_for(rf"^\[{robot}/ear\] heard: hello \d+$", timeout=20, count=3)
+    launcher.proc.send_signal(signal.SIGINT)
+    assert launcher.finish() == 0
+    assert not any("process has died" in line for line in launcher.err)

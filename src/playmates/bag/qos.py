@@ -1,0 +1,121 @@
+"""QoS for recording and playing, chosen the way rosbag2 chooses it.
+
+Recording (rosbag2's ``Rosbag2QoS::adapt_request_to_offers``): subscribe RELIABLE only if every
+publisher offers RELIABLE, else BEST_EFFORT (which matches every publisher); TRANSIENT_LOCAL only
+if every publisher offers it (so latched messages are recorded), else VOLATILE. The offered
+profiles are stored in the bag (``offered_qos_profiles``).
+
+Playing (``adapt_offer_to_recorded_offers``): the same rule over the recorded offers, so a
+player republishes a transient-local topic as transient local and a best-effort camera as best
+effort.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+
+_S = 1_000_000_000
+#: History depth rosbag2 uses when no publisher says more (rmw_qos_profile_default).
+DEFAULT_DEPTH = 10
+
+
+def _time(duration: Any) -> QosTime:
+    ns = int(getattr(duration, "nanoseconds", 0) or 0)
+    sec, nsec = divmod(max(ns, 0), _S)
+    return QosTime(sec, nsec)
+
+
+def to_rosbags(profile: Any) -> Qos:
+    """A runtime (rclpy) QoSProfile as the ``Qos`` rosbags writes into metadata.yaml."""
+    liveliness = int(profile.liveliness)
+    return Qos(
+        history=QosHistory(int(profile.history)),
+        depth=int(profile.depth),
+        reliability=QosReliability(int(profile.reliability)),
+        durability=QosDurability(int(profile.durability)),
+        deadline=_time(profile.deadline),
+        lifespan=_time(profile.lifespan),
+        liveliness=QosLiveliness(liveliness) if liveliness in {m.value for m in QosLiveliness} else QosLiveliness.AUTOMATIC,
+        liveliness_lease_duration=_time(profile.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+    )
+
+
+def from_dds(qos: Any) -> Any:
+    """A cyclonedds ``Qos`` (from DCPSPublication) as a runtime QoSProfile."""
+    from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    names = {type(p).__name__: p for p in qos}  # e.g. "Reliability.Reliable"
+    reliable = "Reliability.Reliable" in names
+    transient = any(n in names for n in ("Durability.TransientLocal", "Durability.Transient", "Durability.Persistent"))
+    keep_all = "History.KeepAll" in names
+    depth = getattr(names.get("History.KeepLast"), "depth", 1)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
+        depth=0 if keep_all else int(depth),
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE,
+    )
+
+
+def endpoint_profile(info: Any) -> Any | None:
+    """The QoSProfile of one ``get_publishers_info_by_topic`` entry.
+
+    rclpy returns TopicEndpointInfo objects with ``qos_profile``; an early runtime slice returned
+    dicts with the raw DDS ``qos``. Both are accepted so the recorder does not depend on which.
+    """
+    profile = getattr(info, "qos_profile", None)
+    if profile is not None:
+        return profile
+    if isinstance(info, dict):
+        if info.get("qos_profile") is not None:
+            return info["qos_profile"]
+        if info.get("qos") is not None:
+            return from_dds(info["qos"])
+    return None
+
+
+def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable[int]) -> Any:
+    from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    all_reliable = bool(reliable) and all(reliable)
+    all_transient = bool(transient) and all(transient)
+    depth = max([DEFAULT_DEPTH, *depths])
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if all_reliable or not reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if all_transient else DurabilityPolicy.VOLATILE,
+    )
+
+
+def subscription_profile(offers: Sequence[Any]) -> Any:
+    """The recorder's subscription QoS for publishers offering ``offers`` (runtime QoSProfiles).
+
+    The depth is at least rosbag2's 10 and at least every publisher's depth, so a burst a
+    publisher may queue is not dropped on our side.
+    """
+    from playmates.runtime.qos import DurabilityPolicy, ReliabilityPolicy
+
+    return _adapt(
+        [p.reliability == ReliabilityPolicy.RELIABLE for p in offers],
+        [p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offers],
+        [int(p.depth) for p in offers],
+    )
+
+
+def playback_profile(recorded: Sequence[Qos]) -> Any:
+    """The player's publisher QoS for a topic recorded with ``recorded`` offers (rosbags Qos)."""
+    return _adapt(
+        [q.reliability == QosReliability.RELIABLE for q in recorded],
+        [q.durability == QosDurability.TRANSIENT_LOCAL for q in recorded],
+        [int(q.depth) for q in recorded],
+    )
+
+
+def describe(profile: Any) -> str:
+    """``reliable, transient_local, keep_last 10`` for logs."""
+    return f"{profile.reliability.name.lower()}, {profile.durability.name.lower()}, {profile.history.name.lower()} {profile.depth}"

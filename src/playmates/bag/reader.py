@@ -1,0 +1,347 @@
+"""Reading rosbag2 bags (MCAP storage): rosbags' reader, and a salvage path for damaged files.
+
+An intact bag is read with ``rosbags.rosbag2.Reader``. A recorder that was killed (power cut,
+SIGKILL) leaves an MCAP file without its summary and footer, and maybe no metadata.yaml; rosbags
+refuses such a file, so :class:`BagReader` then streams the file record by record with the
+``mcap`` package's StreamReader and keeps every complete chunk before the damage, with a warning
+that says how much was kept. Anything that cannot be read at all is a :class:`BagError` naming the
+file and the problem.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterator
+from contextlib import suppress
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from mcap.exceptions import McapError
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
+from rosbags.interfaces import Qos
+from rosbags.rosbag2 import Reader
+from rosbags.rosbag2.errors import ReaderError
+from rosbags.rosbag2.metadata import parse_qos
+
+from playmates.bag.errors import BagError
+
+METADATA = "metadata.yaml"
+_MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+@dataclass
+class TopicRecord:
+    """One topic of a bag, as ``ros2 bag info`` lists it."""
+
+    name: str
+    type: str
+    serialization_format: str = "cdr"
+    offered_qos_profiles: list[Qos] = field(default_factory=list)
+    type_hash: str = ""
+    msgdef: str = ""
+    count: int = 0
+
+
+@dataclass
+class BagInfo:
+    """What a bag holds (``playmates bag info``)."""
+
+    path: Path
+    files: list[Path]
+    storage_id: str
+    ros_distro: str
+    start_ns: int
+    end_ns: int
+    message_count: int
+    topics: list[TopicRecord]
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def duration_ns(self) -> int:
+        """From the first to the last message."""
+        return max(0, self.end_ns - self.start_ns) if self.message_count else 0
+
+    @property
+    def size_bytes(self) -> int:
+        """Bytes on disk of the storage files."""
+        return sum(f.stat().st_size for f in self.files if f.exists())
+
+    def topic(self, name: str) -> TopicRecord:
+        """The topic called ``name``; BagError listing the topics if there is none."""
+        for topic in self.topics:
+            if topic.name == name:
+                return topic
+        raise BagError(
+            f"topic {name} is not in the bag {self.path}; it has: {', '.join(t.name for t in self.topics) or 'no topics'}"
+        )
+
+
+# --------------------------------------------------------------------------- salvage
+
+
+@dataclass
+class _Scan:
+    """Result of streaming one MCAP file."""
+
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    counts: dict[int, int] = field(default_factory=dict)
+    start_ns: int = 2**63 - 1
+    end_ns: int = 0
+    problem: str = ""
+
+
+def _stream_records(path: Path, scan: _Scan, want_messages: bool) -> Iterator[Message]:
+    """Every readable record of ``path`` in file order; stops at the first damaged one.
+
+    Updates ``scan`` (schemas, channels, counts, times) as it goes and sets ``scan.problem``
+    when the file ends early or a record is corrupt.
+    """
+    with path.open("rb") as stream:
+        head = stream.read(len(_MCAP_MAGIC))
+        if head != _MCAP_MAGIC:
+            raise BagError(
+                f"{path} is not an MCAP file (it starts with {head[:8]!r}, not the MCAP magic); "
+                "the bag's storage file is corrupted or of another format"
+            )
+        stream.seek(0)
+        reader = StreamReader(stream, record_size_limit=1 << 31)
+        try:
+            for record in reader.records:
+                if isinstance(record, Schema):
+                    scan.schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    scan.channels[record.id] = record
+                elif isinstance(record, Message):
+                    if record.channel_id not in scan.channels:
+                        continue  # a message whose channel record was lost cannot be typed
+                    scan.counts[record.channel_id] = scan.counts.get(record.channel_id, 0) + 1
+                    scan.start_ns = min(scan.start_ns, record.log_time)
+                    scan.end_ns = max(scan.end_ns, record.log_time)
+                    if want_messages:
+                        yield record
+        except (McapError, EOFError, struct.error, ValueError, IndexError, UnicodeDecodeError, MemoryError) as exc:
+            where = stream.tell()
+            size = path.stat().st_size
+            scan.problem = (
+                f"{path} is truncated or corrupted near byte {where} of {size} "
+                f"({type(exc).__name__}: {exc or 'unexpected end of file'})"
+            )
+
+
+def _scan_topics(scan: _Scan) -> list[TopicRecord]:
+    topics = []
+    for cid, channel in sorted(scan.channels.items()):
+        schema = scan.schemas.get(channel.schema_id)
+        qos_text = channel.metadata.get("offered_qos_profiles", "")
+        try:
+            qos = parse_qos(qos_text) if qos_text else []
+        except ReaderError:
+            qos = []
+        topics.append(
+            TopicRecord(
+                name=channel.topic,
+                type=schema.name if schema else "",
+                serialization_format=channel.message_encoding,
+                offered_qos_profiles=qos,
+                type_hash=channel.metadata.get("topic_type_hash", ""),
+                msgdef=schema.data.decode("utf-8", errors="replace") if schema else "",
+                count=scan.counts.get(cid, 0),
+            )
+        )
+    return topics
+
+
+# --------------------------------------------------------------------------- metadata
+
+
+def _read_metadata(path: Path) -> dict[str, Any]:
+    """metadata.yaml's ``rosbag2_bagfile_information``; BagError naming the file and the key."""
+    meta = path / METADATA
+    try:
+        data = yaml.safe_load(meta.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise BagError(f"{meta} cannot be read: {exc}") from None
+    except yaml.YAMLError as exc:
+        raise BagError(
+            f"{meta} is corrupted (not valid YAML: {' '.join(str(exc).split())}); "
+            f"`playmates bag reindex {path}` rebuilds it from the MCAP file"
+        ) from None
+    info = data.get("rosbag2_bagfile_information") if isinstance(data, dict) else None
+    if not isinstance(info, dict):
+        raise BagError(
+            f"{meta} has no 'rosbag2_bagfile_information' mapping, so it is not rosbag2 metadata; "
+            f"`playmates bag reindex {path}` rebuilds it from the MCAP file"
+        )
+    for key in ("version", "storage_identifier", "relative_file_paths", "topics_with_message_count"):
+        if key not in info:
+            raise BagError(f"{meta} lacks the key {key!r}; `playmates bag reindex {path}` rebuilds it from the MCAP file")
+    if info["storage_identifier"] not in ("mcap", "sqlite3"):
+        raise BagError(f"{meta}: storage {info['storage_identifier']!r} is not supported (mcap or sqlite3)")
+    missing = [name for name in info["relative_file_paths"] if not (path / Path(name).name).exists()]
+    if missing:
+        raise BagError(f"{path}: the storage file(s) {', '.join(missing)} listed in {METADATA} are missing")
+    return info
+
+
+def _metadata_topics(info: dict[str, Any], meta: Path) -> dict[str, TopicRecord]:
+    topics: dict[str, TopicRecord] = {}
+    try:
+        for item in info["topics_with_message_count"] or []:
+            tm = item["topic_metadata"]
+            topics[tm["name"]] = TopicRecord(
+                name=tm["name"],
+                type=tm["type"],
+                serialization_format=tm.get("serialization_format", "cdr"),
+                offered_qos_profiles=parse_qos(tm.get("offered_qos_profiles") or []),
+                type_hash=tm.get("type_description_hash", "") or "",
+                count=int(item.get("message_count", 0)),
+            )
+    except (KeyError, TypeError, ValueError, ReaderError) as exc:
+        raise BagError(f"{meta}: a topic entry is malformed ({type(exc).__name__}: {exc})") from None
+    return topics
+
+
+# --------------------------------------------------------------------------- the reader
+
+
+class BagReader:
+    """A bag opened for info and playback; use as a context manager."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self._reader: Reader | None = None
+        self._salvage_files: list[Path] = []
+        self._salvage_scans: dict[Path, _Scan] = {}
+        self.info = self._open()
+
+    def __enter__(self) -> BagReader:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release the files."""
+        if self._reader is not None:
+            with suppress(Exception):
+                self._reader.close()
+            self._reader = None
+
+    # -- opening
+
+    def _open(self) -> BagInfo:
+        path = self.path
+        if not path.exists():
+            raise BagError(f"bag {path} does not exist")
+        if path.is_file():
+            if path.suffix != ".mcap":
+                raise BagError(f"{path} is neither a rosbag2 bag directory nor an .mcap file")
+            return self._salvage(path, [path], None, "metadata-less .mcap file")
+        meta = path / METADATA
+        if not meta.exists():
+            files = sorted(path.glob("*.mcap"))
+            if not files:
+                raise BagError(f"{path} is not a rosbag2 bag: it has neither {METADATA} nor an .mcap file")
+            return self._salvage(
+                path, files, None, f"{meta} is missing (the recorder did not finish); read the topics from the MCAP file"
+            )
+        info = _read_metadata(path)
+        files = [path / Path(name).name for name in info["relative_file_paths"]]
+        try:
+            reader = Reader(path)
+            reader.open()
+        except (ReaderError, FileNotFoundError, OSError, struct.error, ValueError, KeyError) as exc:
+            if info["storage_identifier"] != "mcap":
+                raise BagError(f"{path}: cannot read the bag: {exc}") from None
+            return self._salvage(path, files, info, f"rosbags cannot open it ({exc})")
+        self._reader = reader
+        topics_meta = _metadata_topics(info, meta)
+        topics = []
+        for conn in reader.connections:
+            record = topics_meta.get(conn.topic) or TopicRecord(conn.topic, conn.msgtype)
+            record.msgdef = conn.msgdef.data
+            record.count = conn.msgcount
+            topics.append(record)
+        count = reader.message_count
+        return BagInfo(
+            path=path,
+            files=files,
+            storage_id=str(info["storage_identifier"]),
+            ros_distro=str(info.get("ros_distro") or ""),
+            start_ns=reader.start_time if count else 0,
+            end_ns=reader.end_time - 1 if count else 0,
+            message_count=count,
+            topics=topics,
+        )
+
+    def _salvage(self, path: Path, files: list[Path], info: dict[str, Any] | None, why: str) -> BagInfo:
+        warnings = []
+        topics: dict[str, TopicRecord] = {}
+        start, end, count = 2**63 - 1, 0, 0
+        for file in files:
+            if not file.exists() or file.stat().st_size == 0:
+                raise BagError(f"{file} is empty or missing: the bag holds no data")
+            scan = _Scan()
+            for _ in _stream_records(file, scan, want_messages=False):
+                pass
+            self._salvage_scans[file] = scan
+            if scan.problem:
+                warnings.append(scan.problem)
+            for topic in _scan_topics(scan):
+                if topic.name in topics:
+                    topics[topic.name].count += topic.count
+                else:
+                    topics[topic.name] = topic
+            if scan.counts:
+                start, end = min(start, scan.start_ns), max(end, scan.end_ns)
+                count += sum(scan.counts.values())
+        if info is not None:
+            # metadata.yaml knows the QoS and hashes even when the MCAP summary is gone.
+            for name, meta_topic in _metadata_topics(info, path / METADATA).items():
+                if name in topics:
+                    topics[name].offered_qos_profiles = meta_topic.offered_qos_profiles or topics[name].offered_qos_profiles
+                    topics[name].type_hash = meta_topic.type_hash or topics[name].type_hash
+        kept = f"kept {count} message(s) on {len(topics)} topic(s) that are readable"
+        warnings.insert(0, f"{path}: {why}; {kept}")
+        self._salvage_files = files
+        return BagInfo(
+            path=path,
+            files=files,
+            storage_id="mcap",
+            ros_distro=str((info or {}).get("ros_distro") or ""),
+            start_ns=start if count else 0,
+            end_ns=end if count else 0,
+            message_count=count,
+            topics=list(topics.values()),
+            warnings=warnings,
+        )
+
+    @property
+    def salvaged(self) -> bool:
+        """Whether the bag was read record by record because it is damaged or incomplete."""
+        return bool(self._salvage_files)
+
+    # -- messages
+
+    def messages(self, topics: set[str] | None = None, start_ns: int | None = None) -> Iterator[tuple[str, int, bytes]]:
+        """``(topic, timestamp_ns, cdr_bytes)`` in time order (file order for a salvaged bag)."""
+        if self._reader is not None:
+            conns = [c for c in self._reader.connections if topics is None or c.topic in topics]
+            if not conns:
+                return
+            try:
+                for conn, timestamp, data in self._reader.messages(connections=conns, start=start_ns):
+                    yield conn.topic, timestamp, bytes(data)
+            except (ReaderError, struct.error, ValueError, OSError) as exc:
+                raise BagError(f"{self.info.files[0]}: corrupted data while reading messages: {exc}") from None
+            return
+        for file in self._salvage_files:
+            scan = _Scan()
+            for record in _stream_records(file, scan, want_messages=True):
+                topic = scan.channels[record.channel_id].topic
+                if (topics is None or topic in topics) and (start_ns is None or record.log_time >= start_ns):
+                    yield topic, record.log_time, bytes(record.data)
