@@ -45,6 +45,7 @@ class MicrophoneNode(Node):
         # PortAudio calls back in its own thread; a queue hands blocks to the executor thread.
         self.blocks: queue.Queue[tuple[np.ndarray, Any]] = queue.Queue(maxsize=200)
         self.overflows = 0
+        self._reported = 0
         self.stream = sd.InputStream(device=index, samplerate=self.rate, channels=self.channels, dtype="int16",
                                      blocksize=self.block, callback=self._on_block)
         self.stream.start()
@@ -62,6 +63,10 @@ class MicrophoneNode(Node):
             self.overflows += 1
 
     def on_tick(self) -> None:
+        if self.overflows > self._reported:
+            self.get_logger().warning(f"audio overflow: {self.overflows - self._reported} block(s) lost or late "
+                                      f"({self.overflows} so far); the machine is too busy or block_size too small")
+            self._reported = self.overflows
         while True:
             try:
                 samples, stamp = self.blocks.get_nowait()
