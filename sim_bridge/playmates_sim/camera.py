@@ -19,9 +19,10 @@ from playmates_sim.faults import FaultSchedule
 from playmates_sim.layout import WorldObject
 from playmates_sim.render import CameraPose, Lighting, Occluder, Renderer, SceneObject
 
-#: hw/<robot>.yaml says neck_tilt + = looks up; the renderer's (and hw/camera.yaml's) tilt is
-#: positive looking down. The one place the two conventions meet.
-NECK_TILT_DOWN_SIGN = -1.0
+#: hw/<robot>.yaml, joint_states and the renderer (and hw/camera.yaml) share REP 103's
+#: convention: neck_tilt + = looks down. Kept as a named constant so a robot whose neck is
+#: mounted the other way round changes one place.
+NECK_TILT_DOWN_SIGN = 1.0
 
 #: The partner robot as the camera sees it: a board the size of a Bioloid torso on its base.
 PARTNER_WIDTH = 0.20

@@ -33,7 +33,7 @@ def test_node_drives_arm_and_wheels_and_reports_joints_odometry_and_diagnostics(
         node.wait_for_line("10 of 10 servos answering", timeout=20)
         (js,) = joints.wait_for(1, timeout=10)[-1:]
         assert "neck_tilt" in js.name and "left_wheel" in js.name and len(js.position) == 10
-        assert js.position[list(js.name).index("neck_tilt")] == pytest.approx(-0.3, abs=0.01)  # home pose
+        assert js.position[list(js.name).index("neck_tilt")] == pytest.approx(0.3, abs=0.01)  # home pose
 
         actions.wait_for_subscribers(1)
         actions.publish(ArmAction(id=41, primitive="poke", parameter="fast"))

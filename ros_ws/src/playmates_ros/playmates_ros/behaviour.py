@@ -182,7 +182,7 @@ class BehaviourNode(Node):
                 outcome_window=p("outcome_window", 4.0).value, outcome_grace=p("outcome_grace", 0.5).value,
                 max_retries=p("max_retries", 2).value, max_skips=p("max_skips", 3).value,
                 observe_neck=_angle(p("observe_neck", home_neck if home_neck is not None else math.nan).value),
-                approach_neck=_angle(p("approach_neck", -0.7).value),
+                approach_neck=_angle(p("approach_neck", 0.7).value),
                 turn_resend=p("turn_resend", 1.0).value, ack_resend=p("ack_resend", 2.0).value,
                 timeouts=timeouts,
                 limits=Limits(max_linear=p("max_linear", 0.15).value, max_angular=p("max_angular", 1.0).value),

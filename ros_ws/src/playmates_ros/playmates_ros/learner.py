@@ -15,6 +15,7 @@ report only, never for training or decisions.
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -69,6 +70,7 @@ class LearnerNode(Node):
         class_weight = self.declare_parameter("class_weight", "").value or None
         shared_distance = bool(self.declare_parameter("shared_distance", False).value)
         self.evaluate_enabled = bool(self.declare_parameter("evaluate", False).value)
+        fresh = bool(self.declare_parameter("fresh", False).value)
         if batch < 1:
             raise SystemExit(f"learner: parameter 'batch' must be at least 1, got {batch}")
         if classifier not in CLASSIFIERS:
@@ -80,6 +82,11 @@ class LearnerNode(Node):
         self.learner = Learner(self.domain, classifier=classifier, class_weight=class_weight)
         self.truth: np.ndarray | None = None
         self.setting = ""
+        if fresh and Path(journal).exists():
+            # A new session never deletes an old one's data: the journal is set aside.
+            kept = Path(journal).with_name(f"{Path(journal).name}.{time.strftime('%Y%m%d-%H%M%S')}")
+            Path(journal).rename(kept)
+            self.get_logger().info(f"fresh session: the previous journal is kept as {kept}")
         try:
             self.journal = InteractionJournal(journal)
         except JournalError as exc:

@@ -1,0 +1,64 @@
+# Jimmy and Jenny on simulated hardware: the simulated-hardware bridge and, per robot, the
+# whole graph of separate nodes. Jimmy (the learner) explores with a social strategy and
+# watches Jenny (the partner), who demonstrates by a policy that knows the setting.
+#   playmates launch sim strategy:=blind-mimicking setting:=act3-obj50 budget:=8
+name: sim
+description: two robots (learner and partner) and the simulated hardware
+arguments:
+  learner: {default: jimmy, description: the robot that learns}
+  partner: {default: jenny, description: the robot that demonstrates}
+  setting: {default: act50-obj50, description: "the world's setting (sim_bridge/worlds/; Sect. 6.2)"}
+  strategy: {default: stimulus-enhancement, description: "the learner's exploration strategy (Table 6)"}
+  partner_behaviour: {default: goal-only, description: "the partner's demonstration policy (Table 7, or goal-only as in Sect. 6.2)"}
+  budget: {default: 8, description: interactions of each robot}
+  batch: {default: 8, description: the learner trains after every this many interactions}
+  seed: {default: 1, description: seed of the robots' choices}
+  rtf: {default: 1, description: "real-time factor of the simulated hardware"}
+  camera_size: {default: 320x240, description: rendered camera resolution}
+  fps: {default: 10, description: camera frames per sim second}
+  state_dir: {default: /tmp/playmates-session, description: where journals and session files live}
+  fresh: {default: true, description: start a new session (false resumes the one in state_dir)}
+  sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
+nodes:
+  - name: sim
+    command: "playmates sim --setting ${setting} --robots ${learner} ${partner} --rtf ${rtf} --camera-size ${camera_size} --fps ${fps} --seed ${seed} ${sim_args}"
+  - for_each: {robot: "${learner} ${partner}"}
+    namespace: ${robot}
+    nodes:
+      - executable: dynamixel
+        parameters:
+          - {robot: "${robot}", port: "/tmp/playmates-sim/${robot}/ttyDXL", use_sim_time: true}
+        respawn: true
+        respawn_delay: 1.0
+        respawn_max_retries: 5
+      - executable: blob_detector
+        parameters:
+          - {use_sim_time: true}
+      - executable: sound_detector
+        parameters:
+          - {use_sim_time: true}
+  - namespace: ${learner}
+    nodes:
+      - executable: behaviour
+        parameters:
+          - {robot: "${learner}", role: learner, strategy: "${strategy}", partner: "${partner}",
+             first: "${learner}", budget: "${budget}", seed: "${seed}", use_sim_time: true,
+             state_file: "${state_dir}/${learner}-behaviour.json", fresh: "${fresh}"}
+      - executable: partner_relay
+        parameters:
+          - {partner: "${partner}", use_sim_time: true}
+      - executable: learner
+        parameters:
+          - {robot: "${learner}", batch: "${batch}", evaluate: true, use_sim_time: true,
+             journal: "${state_dir}/${learner}-journal.jsonl", fresh: "${fresh}"}
+  - namespace: ${partner}
+    nodes:
+      - executable: behaviour
+        parameters:
+          - {robot: "${partner}", role: partner, partner_behaviour: "${partner_behaviour}",
+             environment: "${setting}", partner: "${learner}", first: "${learner}",
+             budget: "${budget}", seed: "${seed}", use_sim_time: true,
+             state_file: "${state_dir}/${partner}-behaviour.json", fresh: "${fresh}"}
+      - executable: partner_relay
+        parameters:
+          - {partner: "${learner}", use_sim_time: true}
