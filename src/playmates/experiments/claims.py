@@ -266,16 +266,20 @@ def c_same_goal_effect(study, v):
             (sig <= len(tt) / 3, f"{sig} of {len(tt)} blind-vs-goal t-tests significant (p < 0.05)")]
 
 
-def _direction(study, fig, v, goal_better: bool):
+def _direction(study, fig, v, goal_better: bool, matched: bool = False):
     tt = _tt(study, fig, v)
+    if matched:  # the pair that attends to the demonstrated part: objects in (a), actions in (b)
+        tt = [t for t in tt if (t["sweep"], t["blind"]) in
+              (("objects", "stimulus-enhancement"), ("actions", "blind-mimicking"))]
     right = [t for t in tt if (t["goal_mean"] > t["blind_mean"]) == goal_better
              and t["goal_mean"] != t["blind_mean"]]
     sig = [t for t in right if t["p"] < 0.05]
     wrong_sig = [t for t in tt if t not in right and t["p"] < 0.05]
     cells = ", ".join(f"{t['sweep'][0]}{t['environment']} {LABELS[t['blind']]} {t['blind_mean']:.2f}"
                       f"/{t['goal_mean']:.2f}{t['stars']}" for t in tt)
+    scope = "matched cells (SE/emulation in (a), mimicking in (b))" if matched else "cells"
     return [(len(right) * 2 >= len(tt), f"{'goal' if goal_better else 'blind'} ahead in "
-                                        f"{len(right)} of {len(tt)} cells"),
+                                        f"{len(right)} of {len(tt)} {scope}"),
             (len(sig) * 2 >= len(tt), f"significantly in {len(sig)}"),
             (not wrong_sig, f"significantly the other way in {len(wrong_sig)}"),
             (None, "blind/goal per cell: " + cells)]
@@ -286,7 +290,10 @@ def c_different_goal(study, v):
 
 
 def c_focused(study, v):
-    return _direction(study, "fig8", v, goal_better=False)
+    # The text: blind strategies are "directed to the right parts of their action or context
+    # space"; judged on the pairs that attend to the demonstrated part, and on every pair.
+    return (_direction(study, "fig8", v, goal_better=False, matched=True)[:3]
+            + _direction(study, "fig8", v, goal_better=False))
 
 
 def c_asymmetry_example(study, v):
