@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import signal
 import struct
+import time
 from pathlib import Path
 
 import pytest
@@ -176,23 +177,24 @@ def test_loop_and_clock(bag):
     assert any(b < a for a, b in zip(values, values[1:]))  # it jumps back when the loop restarts
 
 
-def test_a_killed_recorder_loses_at_most_the_last_second_and_reindex_repairs(tmp_path):
+def test_all_topics_also_later_ones_and_a_killed_recorder_loses_only_the_last_second(tmp_path):
     path = tmp_path / "killed"
-    with start_module("pmtest_nodes.bag_source", env=ENV) as source:
-        source.wait_for_line("ready", timeout=15)
-        with start_module("playmates.bag", "record", "-o", str(path), *TOPICS, env=ENV) as recorder:
-            source.wait_for_line("done", timeout=20)
+    # The recorder starts first: every topic appears later and is picked up by discovery.
+    with start_module("playmates.bag", "record", "-a", "-x", "^/src/state$", "-o", str(path), env=ENV) as recorder:
+        recorder.wait_for_line("recording to", timeout=15)
+        with start_module("pmtest_nodes.bag_source", env=ENV) as source:
+            source.wait_for_line("done", timeout=25)
             assert source.wait_exit(10) == 0
-            wait_until(lambda: recorder.count_lines("subscribed to") >= 3, timeout=5, what="subscriptions")
-            import time
-
-            time.sleep(1.5)  # one flush interval after the last message
-            recorder.proc.kill()
-            recorder.wait_exit(5)
+        wait_until(lambda: recorder.count_lines("subscribed to") >= 2, timeout=5, what="subscriptions")
+        time.sleep(1.5)  # one flush interval after the last message
+        recorder.proc.kill()
+        recorder.wait_exit(5)
     assert not (path / "metadata.yaml").exists()
     info = start_module("playmates.bag", "info", str(path))
     assert info.wait_exit(10) == 0
     assert "metadata.yaml is missing" in info.output and "Topic: /src/chatter" in info.output
     fixed = start_module("playmates.bag", "reindex", str(path))
     assert fixed.wait_exit(10) == 0, fixed.output
-    assert len(recorded_messages(path)["/src/chatter"]) == 10
+    messages = recorded_messages(path)
+    assert len(messages["/src/chatter"]) == 10 and "/src/blobs" in messages
+    assert "/src/state" not in messages  # excluded

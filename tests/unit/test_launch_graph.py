@@ -159,6 +159,10 @@ def test_duplicate_nodes_after_expansion_are_refused(tmp_path):
         ("arguments: {robot: }\nnodes:\n  - executable: n\n", r"argument 'robot' has no default; pass robot:=VALUE"),
         ("nodes:\n  - executable: n\n    remappings: [chatter]\n", r"remapping 'chatter' is not 'from:=to'"),
         ("nodes:\n  - for_each: {robot: [a], x: [b]}\n    nodes: [{executable: n}]\n", r"'for_each:' is one variable"),
+        (
+            "arguments:\n  role: {default: a, description: one explores, other demonstrates}\nnodes: [{executable: n}]\n",
+            r"unknown key 'other demonstrates' in an argument; a comma inside a \{flow: mapping\} value splits it",
+        ),
     ],
 )
 def test_validation_errors_name_the_place_and_the_fix(tmp_path, text, match):

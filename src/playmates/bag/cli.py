@@ -170,7 +170,7 @@ def record_main(args: argparse.Namespace) -> int:
         try:
             started = time.monotonic()
             next_poll = started
-            while not stop.is_set():
+            while not stop.is_set() and not recorder.error:
                 now = time.monotonic()
                 if now >= next_poll:
                     recorder.discover()
@@ -186,7 +186,7 @@ def record_main(args: argparse.Namespace) -> int:
         log.warning("no publisher of %s was seen; it is not in the bag", topic)
     for rec in recorder.recorded.values():
         log.info("  %s: %d message(s)", rec.topic, rec.count)
-    return 0
+    return 1 if recorder.error else 0
 
 
 def play_main(args: argparse.Namespace) -> int:

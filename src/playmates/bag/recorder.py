@@ -87,6 +87,8 @@ class Recorder:
         self._writer: Writer | None = None
         self._last_flush = time.monotonic()
         self._can_flush = True
+        #: Set when writing failed; the recording should stop (the CLI exits 1).
+        self.error = ""
 
     # -- life cycle
 
@@ -199,9 +201,15 @@ class Recorder:
     def _write(self, rec: _Recorded, data: bytes) -> None:
         stamp = time.time_ns()
         with self._lock:
-            if self._writer is None:
+            if self._writer is None or self.error:
                 return
-            self._writer.write(rec.connection, stamp, data)
+            try:
+                self._writer.write(rec.connection, stamp, data)
+            except (WriterError, OSError) as exc:
+                # Disk full or similar: stop taking data, but keep (and finish) what is written.
+                self.error = f"cannot write to {self.output}: {exc}"
+                log.error("%s; stopping the recording", self.error)
+                return
             rec.count += 1
         if self.on_message is not None:
             self.on_message(rec.topic)
@@ -221,6 +229,9 @@ class Recorder:
                 if storage.chunk.bio.tell():
                     storage.close_chunk()
                     storage.bio.flush()
+            except OSError as exc:
+                self.error = f"cannot write to {self.output}: {exc}"
+                log.error("%s; stopping the recording", self.error)
             except AttributeError:
                 self._can_flush = False
                 log.warning("this rosbags version has no McapWriter.close_chunk(); data is flushed only at the end")

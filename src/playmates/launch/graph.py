@@ -200,13 +200,16 @@ def _load_yaml(path: Path, what: str) -> Any:
         raise LaunchError(f"{what} {path} is not valid YAML: {exc}") from None
 
 
-def _unknown_keys(keys: Iterable[str], allowed: Iterable[str], where: str, kind: str) -> None:
+def _unknown_keys(keys: Iterable[str] | Mapping[str, Any], allowed: Iterable[str], where: str, kind: str) -> None:
     allowed = sorted(allowed)
     for key in keys:
         if key not in allowed:
             close = difflib.get_close_matches(str(key), allowed, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            raise LaunchError(f"{where}: unknown key {key!r} in a {kind}{hint}; allowed: {', '.join(allowed)}")
+            if isinstance(keys, Mapping) and keys[key] is None and " " in str(key):
+                hint += "; a comma inside a {flow: mapping} value splits it, so quote that value"
+            article = "an" if kind[0] in "aeiou" else "a"
+            raise LaunchError(f"{where}: unknown key {key!r} in {article} {kind}{hint}; allowed: {', '.join(allowed)}")
 
 
 def _scalar_text(value: Any) -> str:
@@ -381,7 +384,7 @@ def find_graph(name_or_path: str, roots: Sequence[Path] | None = None) -> Path:
     if path.is_file():
         return path
     if roots is None:
-        roots = default_roots(Path.cwd())
+        roots = default_roots(Path.cwd() / "graph.yaml")
     stem = path.name if path.suffix in (".yaml", ".yml") else f"{path.name}.yaml"
     candidates: list[Path] = []
     if len(path.parts) == 1:
