@@ -49,6 +49,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--faults", type=Path, help="fault file (YAML, see docs/sim.md)")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
                    help="one fault KIND:ROBOT[:key=value...]; repeatable")
+    p.add_argument("--place", action="append", default=[], metavar="ROBOT=WHERE",
+                   help="start a robot elsewhere than home: ROBOT=OBJECT:DISTANCE (facing that object, distance "
+                   "close/middle/far or metres from the base front) or ROBOT=X,Y,YAW; repeatable")
     p.add_argument("--link-dir", type=Path, default=DEFAULT_LINK_DIR,
                    help=f"folder for the servo port links <dir>/<robot>/ttyDXL (default {DEFAULT_LINK_DIR})")
     p.add_argument("--duration", type=float, help="stop after this many sim seconds (default: run until Ctrl-C)")
@@ -71,11 +74,26 @@ def options_from_args(args: argparse.Namespace) -> SimOptions:
     if not robots or len(set(robots)) != len(robots):
         raise SimError(f"--robots {' '.join(args.robots)}: give each robot once, e.g. --robots jimmy jenny")
     width, height = args.camera_size or (0, 0)
+    placements = {}
+    for spec in args.place:
+        robot, sep, where = spec.partition("=")
+        if not sep or robot not in robots:
+            raise SimError(f"--place {spec!r}: write ROBOT=OBJECT:DISTANCE or ROBOT=X,Y,YAW for one of {', '.join(robots)}")
+        if ":" in where:
+            object_id, _, distance = where.partition(":")
+            placements[robot] = (object_id, distance)
+        else:
+            try:
+                x, y, yaw = (float(v) for v in where.split(","))
+            except ValueError:
+                raise SimError(f"--place {spec!r}: X,Y,YAW must be three numbers") from None
+            placements[robot] = (x, y, yaw)
     return SimOptions(
         setting=str(args.setting), robots=robots, rtf=args.rtf, step=args.step, link_dir=args.link_dir,
         cameras=not args.no_camera, camera_width=width, camera_height=height, fps=args.fps,
         lighting=args.lighting, image_noise=args.image_noise, audio=not args.no_audio,
         emulate_timing=not args.no_timing, seed=args.seed, render_process=not args.render_inline,
+        placements=placements,
     )
 
 

@@ -11,6 +11,7 @@ and the benchmark can drive it directly.
 from __future__ import annotations
 
 import logging
+import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +21,7 @@ from playmates_sim.bodies import RobotModel, load_robot
 from playmates_sim.camera import Frame, VirtualCamera
 from playmates_sim.clock import SimClock
 from playmates_sim.faults import SERVO_KINDS, Fault, FaultSchedule
+from playmates_sim.layout import Pose
 from playmates_sim.microphone import Chunk, VirtualMicrophone, audio_settings
 from playmates_sim.settings import Setting, load_setting
 from playmates_sim.world import Outcome, World
@@ -66,6 +68,9 @@ class SimOptions:
     emulate_timing: bool = True
     seed: int = 0
     render_process: bool = False  # draw and publish frames in a worker process (the bridge does)
+    #: Start poses other than home: robot -> (x, y, yaw), or robot -> (object id, distance m)
+    #: to stand facing that object with its centre ``distance`` m in front of the base.
+    placements: dict = field(default_factory=dict)
 
 
 class Simulation:
@@ -106,7 +111,10 @@ class Simulation:
             bus = VirtualBus.for_robot(self.models[robot].description, emulate_timing=o.emulate_timing,
                                        link=link, seed=o.seed + i)
             self.buses[robot] = bus
-            self.world.add_robot(self.models[robot], bus)
+            slot = self.world.add_robot(self.models[robot], bus)
+            if robot in o.placements:
+                slot.body.pose = self.placement(robot, o.placements[robot])
+                log.info("%s: starts at x=%.3f y=%.3f yaw=%.3f", robot, *slot.body.pose.__dict__.values())
             if o.cameras:
                 from playmates.perception.camera import load_camera
 
@@ -130,6 +138,26 @@ class Simulation:
             if not self.render_worker.wait_ready(60.0):
                 raise SimError("the camera render worker did not start within 60 s (is the machine overloaded?)")
         self._started = True
+
+    def placement(self, robot: str, where) -> Pose:
+        """A start pose: (x, y, yaw) as given, or facing an object from a distance in front of it."""
+        if len(where) == 3:
+            return Pose(*(float(v) for v in where))
+        object_id, distance = where
+        table = self.models[robot].table.distance
+        if isinstance(distance, str) and distance in table.values:
+            distance = table.nominal(distance)
+        try:
+            distance = float(distance)
+        except ValueError:
+            raise SimError(f"placement of {robot}: distance {distance!r} is not one of {', '.join(table.values)} "
+                           "or a number of metres") from None
+        obj = self.world.layout.object(str(object_id))
+        home = self.world.layout.homes[robot]
+        # Face the object along the line from home, so the approach is the one the robot would drive.
+        yaw = math.atan2(obj.y - home.y, obj.x - home.x) if (obj.x, obj.y) != (home.x, home.y) else home.yaw
+        back = self.models[robot].base_front + float(distance)
+        return Pose(obj.x - back * math.cos(yaw), obj.y - back * math.sin(yaw), yaw)
 
     def ports(self) -> dict[str, tuple[str, str]]:
         """(pty path, link path) per robot."""
