@@ -11,7 +11,12 @@ import py_compile
 from pathlib import Path
 
 from playmates.launch import load_graph
-from playmates_ros.launch_description import launch_entries, load_for_launch, string_parameters_yaml_would_change
+from playmates_ros.launch_description import (
+    declared_arguments,
+    launch_entries,
+    load_for_launch,
+    string_parameters_yaml_would_change,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLE = ROOT / "src" / "playmates" / "launch" / "examples" / "two_robots.yaml"
@@ -50,6 +55,17 @@ def test_launch_configurations_pick_only_declared_arguments():
     # ros2 launch hands every configuration over (graph:=..., and others'); only declared ones apply.
     graph = load_for_launch(str(EXAMPLE), {"robots": "jenny", "sim": "false", "log_level": "debug"}, None)
     assert [e.label for e in graph.entries] == ["jenny/camera", "jenny/blob_detector"]
+
+
+def test_graph_arguments_become_declared_launch_arguments():
+    declared = {d["name"]: d for d in declared_arguments(EXAMPLE)}
+    assert declared["robots"] == {
+        "name": "robots",
+        "description": "the robots to start nodes for (space- or comma-separated)",
+        "default_value": "jimmy jenny",
+    }
+    assert declared["use_sim_time"]["choices"] == ["true", "false"]
+    assert declared["min_area"] == {"name": "min_area", "description": "min_area", "default_value": "40"}
 
 
 def test_strings_that_launch_ros_would_retype_are_found():

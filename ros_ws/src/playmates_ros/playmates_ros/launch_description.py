@@ -10,6 +10,7 @@ the launch files in ``launch/`` call::
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -43,8 +44,11 @@ def node_arguments(spec: NodeSpec) -> dict[str, Any]:
 
 def process_arguments(spec: ProcessSpec) -> dict[str, Any]:
     """Keyword arguments of ``launch.actions.ExecuteProcess`` for one command entry."""
+    cmd = list(spec.command)
+    if cmd[0] in ("python", "python3"):
+        cmd[0] = sys.executable  # as the pure-pip launcher does ("python" is often absent on Ubuntu)
     kwargs: dict[str, Any] = {
-        "cmd": list(spec.command),
+        "cmd": cmd,
         "name": spec.name,
         "respawn": spec.respawn,
         "respawn_delay": spec.respawn_delay,
@@ -92,6 +96,22 @@ def string_parameters_yaml_would_change(parameters: dict[str, Any]) -> list[str]
     return names
 
 
+def declared_arguments(graph_file: str | Path) -> list[dict[str, Any]]:
+    """Keyword arguments of ``DeclareLaunchArgument`` for each argument of a graph file.
+
+    With them ``ros2 launch ... --show-args`` lists the graph's own arguments.
+    """
+    out = []
+    for spec in read_graph(graph_file).arguments.values():
+        kwargs: dict[str, Any] = {"name": spec.name, "description": spec.description or spec.name}
+        if spec.default is not None:
+            kwargs["default_value"] = spec.default
+        if spec.choices:
+            kwargs["choices"] = list(spec.choices)
+        out.append(kwargs)
+    return out
+
+
 def share_directory() -> Path | None:
     """The installed share directory of playmates_ros, where ament is present."""
     try:
@@ -118,12 +138,18 @@ def generate_graph_launch_description(default_graph: str | None = None):  # prag
     from launch import LaunchDescription
     from launch.actions import DeclareLaunchArgument, OpaqueFunction
 
-    graph_argument = DeclareLaunchArgument(
-        "graph",
-        **({"default_value": default_graph} if default_graph else {}),
-        description="graph file, or the name of one in share/playmates_ros/graphs/",
-    )
-    return LaunchDescription([graph_argument, OpaqueFunction(function=_launch_setup)])
+    actions = [
+        DeclareLaunchArgument(
+            "graph",
+            **({"default_value": default_graph} if default_graph else {}),
+            description="graph file, or the name of one in share/playmates_ros/graphs/",
+        )
+    ]
+    if default_graph:
+        share = share_directory()
+        path = find_graph(default_graph, default_roots(Path.cwd() / "graph.yaml", share))
+        actions += [DeclareLaunchArgument(**kwargs) for kwargs in declared_arguments(path)]
+    return LaunchDescription([*actions, OpaqueFunction(function=_launch_setup)])
 
 
 def _launch_setup(context, *args, **kwargs):  # pragma: no cover - needs ROS 2
