@@ -54,15 +54,17 @@ RUN apt-get update \
 COPY . /opt/playmates
 
 # The core library (src/playmates) and the simulated hardware (sim_bridge/playmates_sim).
+# Editable (-e): the core finds hw/ and sim_bridge/worlds/ next to its own source files.
 # --no-deps: its dependencies came from apt through rosdep above. Letting pip resolve them
 # would replace Ubuntu's numpy 1.26 with numpy 2 (opencv-python pulls it in), and ROS's
 # compiled message support, built against Ubuntu's numpy, would stop importing. mcap has no
 # apt package: pip, with numpy pinned to the installed one. The Python binding of Cyclone DDS
 # (pyproject's cyclonedds) is the pure-pip runtime only; rclpy takes its place here.
 RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/system-numpy.txt \
-    && python3 -m pip install --no-deps /opt/playmates \
+    && python3 -m pip install --no-deps -e /opt/playmates \
     && python3 -m pip install -c /tmp/system-numpy.txt mcap \
-    && rm -rf /opt/playmates/build /opt/playmates/*.egg-info /tmp/system-numpy.txt
+    && rm /tmp/system-numpy.txt \
+    && mkdir -p /var/lib/playmates
 
 # The workspace: playmates_msgs (rosidl, from msg_defs/) and playmates_ros (the nodes).
 WORKDIR /opt/playmates/ros_ws

@@ -3,8 +3,11 @@
 #   docker compose -f docker/compose.yaml up --build
 #
 # `sim` runs the world, the virtual servos, cameras and microphones of both robots and publishes
-# /clock; `jimmy` and `jenny` each run one robot's graph, their dynamixel node talking to the
-# virtual servo bus over TCP (docker/entrypoint.sh). One robot on real hardware instead:
+# /clock; `jimmy` (the learner) and `jenny` (the partner) each run one robot's graph
+# (docker/sim-robot.yaml), their dynamixel node talking to the virtual servo bus over TCP
+# (docker/entrypoint.sh). SETTING, STRATEGY, PARTNER_BEHAVIOUR and BUDGET choose the
+# experiment, e.g.  STRATEGY=emulation docker compose -f docker/compose.yaml up
+# One robot on real hardware instead:
 #
 #   ROBOT=jimmy docker compose -f docker/compose.yaml --profile hardware up robot
 #
@@ -38,6 +41,7 @@ services:
     environment:
       <<: *environment
       ROBOTS: jimmy jenny
+      SETTING: ${SETTING:-act50-obj50}
 
   jimmy:
     <<: *playmates
@@ -48,6 +52,8 @@ services:
       <<: *environment
       ROBOT: jimmy
       SIM_HOST: sim
+      # Jimmy learns (graph arguments of docker/sim-robot.yaml).
+      GRAPH_ARGUMENTS: role:=learner strategy:=${STRATEGY:-stimulus-enhancement} budget:=${BUDGET:-8}
 
   jenny:
     <<: *playmates
@@ -58,6 +64,8 @@ services:
       <<: *environment
       ROBOT: jenny
       SIM_HOST: sim
+      # Jenny demonstrates, knowing the sim's setting.
+      GRAPH_ARGUMENTS: role:=partner partner_behaviour:=${PARTNER_BEHAVIOUR:-goal-only} environment:=${SETTING:-act50-obj50} budget:=${BUDGET:-8}
 
   # One robot on its own hardware (run it on that robot's computer).
   robot:

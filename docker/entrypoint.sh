@@ -41,6 +41,23 @@ servo_tcp_port() {
   esac
 }
 
+partner_of() {
+  case "$1" in
+    jimmy) echo jenny ;;
+    jenny) echo jimmy ;;
+    *) die "which robot is ${1}'s partner? set PARTNER" ;;
+  esac
+}
+
+launch_graph() {
+  # ros2 launch the graph GRAPH with the given name:=value arguments, then GRAPH_ARGUMENTS
+  # (words, e.g. "role:=partner budget:=12"), then the container's own arguments.
+  local graph="$1" extra
+  shift
+  read -r -a extra <<< "${GRAPH_ARGUMENTS:-}"
+  exec ros2 launch playmates_ros graph.launch.py graph:="$graph" "$@" "${extra[@]}"
+}
+
 need_device() {
   # A missing device is the usual mistake: say which docker run option passes it in.
   local path="$1" option="$2" what="$3"
@@ -93,11 +110,11 @@ main() {
       need_device "${CAMERA_DEVICE:-/dev/video0}" "--device ${CAMERA_DEVICE:-/dev/video0}" "webcam"
       need_device /dev/snd "--device /dev/snd --group-add audio" "sound device"
       echo "playmates-entrypoint: ${robot} on real hardware (RMW ${RMW_IMPLEMENTATION}, domain ${ROS_DOMAIN_ID:-0})"
-      exec ros2 launch playmates_ros graph.launch.py graph:="${GRAPH:-robot}" robot:="$robot" "$@"
+      launch_graph "${GRAPH:-robot}" robot:="$robot" partner:="${PARTNER:-$(partner_of "$robot")}" "$@"
       ;;
 
     sim-robot)
-      local robot host port device sim_arguments
+      local robot host port device
       robot="$(robot_name)"
       host="${SIM_HOST:-sim}"
       port="$(servo_tcp_port "$robot")"
@@ -106,10 +123,10 @@ main() {
       for _ in $(seq 1 1500); do [ -e "$device" ] && break; sleep 0.1; done
       need_device "$device" "the sim service (SIM_HOST=${host})" "simulated servo bus"
       echo "playmates-entrypoint: ${robot} on simulated hardware (servos ${device} <- ${host}:${port})"
-      # Graph arguments that swap the hardware drivers for the simulated ones (words, split here).
-      read -r -a sim_arguments <<< "${SIM_GRAPH_ARGUMENTS:-sim:=true use_sim_time:=true}"
-      exec ros2 launch playmates_ros graph.launch.py graph:="${GRAPH:-robot}" robot:="$robot" \
-        "${sim_arguments[@]}" "$@"
+      # docker/sim-robot.yaml: graphs/robot.yaml without camera and microphone (the sim
+      # container publishes both), on sim time.
+      launch_graph "${GRAPH:-${PLAYMATES_ROOT}/docker/sim-robot.yaml}" robot:="$robot" \
+        partner:="${PARTNER:-$(partner_of "$robot")}" port:="$device" "$@"
       ;;
 
     sim)
@@ -120,7 +137,7 @@ main() {
         serve_servo_bus "${links}/${robot}/ttyDXL" "$(servo_tcp_port "$robot")" &
         echo "playmates-entrypoint: serving ${robot}'s simulated servo bus on tcp port $(servo_tcp_port "$robot")"
       done
-      exec playmates sim --robots "${robots[@]}" --link-dir "$links" "$@"
+      exec playmates sim --robots "${robots[@]}" --link-dir "$links" --setting "${SETTING:-act50-obj50}" "$@"
       ;;
 
     *)

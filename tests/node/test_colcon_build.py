@@ -143,7 +143,7 @@ def test_an_installed_node_runs_and_relays_a_partner_record(workspace):
                 context=[KeyValue(key="colour", value="green"), KeyValue(key="size", value="small")],
                 action_type="poke",
                 parameters=[KeyValue(key="speed", value="fast"), KeyValue(key="distance", value="close")],
-                sound=True, sound_level=-18.0, strategy="goal-emulation", demonstration="goal",
+                sound=True, sound_level=-18.0, strategy="emulation", demonstration="goal",
             )
             jenny.publish(sent)
             (got,) = seen.wait_for(1, timeout=15)

@@ -390,7 +390,9 @@ def test_launch_file_compiles_and_names_only_declared_executables(path):
 
 def graph_files() -> list[Path]:
     """Graph descriptions that ros2 launch (graph.launch.py) can be given: installed ones and examples."""
-    return sorted((ROS_PKG / "graphs").rglob("*.yaml")) + sorted((ROOT / "src/playmates/launch/examples").glob("*.yaml"))
+    return (sorted((ROS_PKG / "graphs").rglob("*.yaml"))
+            + sorted((ROOT / "src/playmates/launch/examples").glob("*.yaml"))
+            + sorted(p for p in (ROOT / "docker").glob("*.yaml") if p.name != "compose.yaml"))
 
 
 def graph_executables(entries: list, package_name: str = "playmates_ros") -> list[tuple[str, str]]:

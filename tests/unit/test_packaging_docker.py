@@ -153,7 +153,8 @@ def test_every_apt_layer_cleans_its_lists():
 def test_workspace_is_built_with_rosdep_and_colcon_in_order():
     text = "\n".join(runs())
     rosdep = text.find("rosdep install --from-paths ros_ws/src --ignore-src")
-    core = text.find("pip install --no-deps /opt/playmates")
+    # Editable: the core finds hw/ and sim_bridge/worlds/ relative to its source files.
+    core = text.find("pip install --no-deps -e /opt/playmates")
     colcon = text.find("colcon build")
     assert -1 not in (rosdep, core, colcon), text
     assert rosdep < core < colcon
@@ -264,6 +265,7 @@ def test_compose_runs_jimmy_jenny_and_the_simulated_hardware():
     for robot in ("jimmy", "jenny"):
         service = services[robot]
         assert service["command"] == ["sim-robot"]
+        assert "GRAPH_ARGUMENTS" in service["environment"]
         assert service["environment"]["ROBOT"] == robot and (ROOT / "hw" / f"{robot}.yaml").is_file()
         assert service["environment"]["SIM_HOST"] in services, "SIM_HOST must name the sim service"
         assert "sim" in service["depends_on"]
@@ -279,31 +281,89 @@ def test_compose_hardware_service_passes_the_devices_in():
     assert targets == {"/dev/ttyUSB0", "/dev/video0", "/dev/snd"}
 
 
-def test_entrypoint_launches_a_graph_that_takes_its_arguments():
-    from playmates.launch.graph import GRAPH_DIRS, read_graph
+def with_defaults(text: str) -> str:
+    """Shell/compose ``${NAME:-default}`` replaced by its default (what runs when NAME is unset)."""
+    return re.sub(r"\$\{\w+:-([^}]*)\}", r"\1", text)
 
-    text = ENTRYPOINT.read_text()
-    graphs = set(re.findall(r'graph:="\$\{GRAPH:-([a-z_]+)\}"', text))
-    assert graphs, "the entry point names no graph"
-    sim_words = re.search(r'SIM_GRAPH_ARGUMENTS:-([^}]*)\}', text).group(1).split()
-    for name in graphs:
-        path = ROOT / GRAPH_DIRS[0] / f"{name}.yaml"
-        assert path.is_file(), f"the entry point launches graph '{name}', but {path.relative_to(ROOT)} does not exist"
+
+def launches() -> dict[str, tuple[Path, list[str]]]:
+    """mode -> (graph file, name:=value words) of each launch_graph call of the entry point."""
+    text = ENTRYPOINT.read_text().replace("\\\n", " ")
+    body = text[text.index('case "$mode" in'):]
+    found = {}
+    for mode, block in re.findall(r"^\s+([a-z][a-z-]*)\)\n(.*?)^\s+;;", body, re.M | re.S):
+        call = re.search(r'launch_graph "\$\{GRAPH:-([^"]*)\}"(.*)', block)
+        if not call:
+            continue
+        graph = call.group(1).replace("${PLAYMATES_ROOT}", str(ROOT))
+        path = Path(graph) if "/" in graph else ROS_PKG / "graphs" / f"{graph}.yaml"
+        words = [w.split(":=")[0] + ":=x" for w in shlex.split(call.group(2)) if ":=" in w]
+        found[mode] = (path, words)
+    return found
+
+
+def test_entrypoint_launches_graphs_that_take_its_arguments():
+    from playmates.launch.graph import read_graph
+
+    found = launches()
+    assert set(found) == {"robot", "sim-robot"}
+    for mode, (path, words) in found.items():
+        assert path.is_file(), f"mode {mode} launches {path}, which does not exist"
         declared = set(read_graph(path).arguments)
-        passed = {"robot"} | {w.split(":=")[0] for w in sim_words}
-        assert passed <= declared, f"graph '{name}' declares no argument(s) {sorted(passed - declared)}"
+        passed = {w.split(":=")[0] for w in words}
+        assert {"robot", "partner"} <= passed
+        assert passed <= declared, f"{path.name} declares no argument(s) {sorted(passed - declared)}"
     assert (ROS_PKG / "launch" / "graph.launch.py").is_file()
+
+
+@pytest.mark.parametrize("robot", ["jimmy", "jenny"])
+def test_compose_robot_graph_loads_with_the_services_arguments(robot):
+    # Both launchers evaluate a graph with playmates.launch.graph: load it as sim-robot would.
+    from playmates.launch.graph import load_graph
+
+    path, _ = launches()["sim-robot"]
+    service = compose()["services"][robot]
+    partner = {"jimmy": "jenny", "jenny": "jimmy"}[robot]
+    arguments = [f"robot:={robot}", f"partner:={partner}", "port:=/dev/ttyUSB0",
+                 *with_defaults(service["environment"]["GRAPH_ARGUMENTS"]).split()]
+    graph = load_graph(path, arguments)
+    scripts = console_scripts()
+    nodes = [e for e in graph.entries if hasattr(e, "executable")]
+    assert nodes and all(n.namespace == f"/{robot}" for n in nodes)
+    assert {n.executable for n in nodes} <= scripts
+    # The sim container publishes the camera and the microphone: no driver node for them here.
+    assert not {"camera", "microphone"} & {n.executable for n in nodes}
+    behaviour = next(n for n in nodes if n.executable == "behaviour")
+    role = dict(behaviour.parameters[0])["role"]
+    assert role == {"jimmy": "learner", "jenny": "partner"}[robot]
+    if role == "partner":
+        setting = dict(behaviour.parameters[0])["environment"]
+        assert (ROOT / "sim_bridge" / "worlds" / f"{setting}.yaml").is_file()
+        assert setting == with_defaults(compose()["services"]["sim"]["environment"]["SETTING"])
+    assert all(dict(n.parameters[0]).get("use_sim_time") is True for n in nodes)
+
+
+def console_scripts() -> set[str]:
+    import tempfile
+    from importlib.metadata import PathDistribution
+
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "setup.py", "-q", "egg_info", "--egg-base", tmp],
+                       cwd=ROS_PKG, check=True, capture_output=True, timeout=120)
+        (info,) = Path(tmp).glob("*.egg-info")
+        return {ep.name for ep in PathDistribution(info).entry_points if ep.group == "console_scripts"}
 
 
 def test_entrypoint_sim_command_is_accepted_by_the_playmates_cli():
     from playmates.cli import build_parser
 
     line = next(l for l in ENTRYPOINT.read_text().splitlines() if "exec playmates sim" in l)
-    words = shlex.split(line.strip().replace('"${robots[@]}"', "jimmy jenny").replace('"$@"', "")
-                        .replace('"$links"', "/run/playmates"))
+    words = shlex.split(with_defaults(line.strip().replace('"${robots[@]}"', "jimmy jenny").replace('"$@"', "")
+                                      .replace('"$links"', "/run/playmates")))
     assert words[:3] == ["exec", "playmates", "sim"]
     args = build_parser().parse_args(words[2:])  # exits (fails the test) on an unknown option
     assert callable(args.func)
+    assert (ROOT / "sim_bridge" / "worlds" / f"{args.setting}.yaml").is_file(), args.setting
     # socat serves the pty where the bridge links it.
     from playmates_sim.simulation import port_link
 
