@@ -171,7 +171,7 @@ def test_lost_and_corrupted_replies_are_retried_and_counted(rig):
 
 def test_a_servo_that_stops_answering_is_reported_and_the_rest_keeps_working(rig):
     rig.bus.unplug(5)  # left_elbow
-    rig.driver.request(1, "neck", angle=0.3)
+    rig.driver.request(1, "neck", angle=-0.3)  # from home (0.3, looking down) to looking up
     rig.run(3.0, until=rig.finished(1))
     assert [s for s, _ in rig.states(1)] == [STARTED, DONE]
     diag = {d.name.split("/")[-1]: d for d in rig.driver.diagnostics()}
@@ -214,7 +214,7 @@ def test_overheating_waits_until_cooled_and_recoveries_are_bounded():
     try:
         r.driver.start()
         r.bus.overheat(8, 85.0)
-        r.driver.request(1, "neck", angle=0.3)
+        r.driver.request(1, "neck", angle=-0.3)
         r.run(0.2)
         assert any(s == FAILED and "overheating alarm on neck_tilt" in why for s, why in r.states(1))
         r.run(5.0)

@@ -11,6 +11,7 @@ import os
 import time
 
 import pytest
+from dynamixel_sdk import port_handler
 from dynamixel_sdk import (
     COMM_RX_CORRUPT,
     COMM_RX_TIMEOUT,
@@ -33,6 +34,14 @@ from playmates.dynamixel.protocol import (
     encode_instruction,
 )
 from playmates_sim.servos import VirtualAX12, VirtualBus
+
+
+@pytest.fixture(autouse=True)
+def patient_sdk(monkeypatch):
+    """The SDK's reply timeout is 2 x its latency timer + 2 ms (34 ms). The servos here are a
+    thread of this process, which a heavily loaded machine may not run for longer than that;
+    100 ms keeps the answers what they are (an expected silence then costs 0.2 s)."""
+    monkeypatch.setattr(port_handler, "LATENCY_TIMER", 100)
 
 
 @pytest.fixture()
@@ -274,3 +283,23 @@ def test_lock_input_voltage_and_power_cycle(rig):
     bus.power_cycle(1)
     assert ph.read1ByteTxRx(port, 1, 47)[0] == 0 and ph.read1ByteTxRx(port, 1, 25)[0] == 0
     assert ph.write1ByteTxRx(port, 1, 5, 10) == (COMM_SUCCESS, 0)
+
+
+def test_standalone_virtual_servos_answer_on_the_printed_path():
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "playmates_sim.servos", "--robot", "jimmy"],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        path = proc.stdout.readline().strip()
+        assert path.startswith("/dev/pts/")
+        port = PortHandler(path)
+        assert port.openPort()
+        ph = PacketHandler(1.0)
+        assert ph.ping(port, 10) == (12, COMM_SUCCESS, 0)  # the right wheel of hw/jimmy.yaml
+        assert ph.read1ByteTxRx(port, 11, 3)[1] == COMM_RX_TIMEOUT  # jimmy has no id 11
+        port.closePort()
+    finally:
+        proc.terminate()
+        assert proc.wait(10) == 0

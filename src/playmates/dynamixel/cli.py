@@ -7,7 +7,7 @@ import argparse
 from playmates.dynamixel.bus import Bus
 from playmates.dynamixel.control_table import AX12A, baud_from_register
 from playmates.dynamixel.errors import DynamixelError
-from playmates.dynamixel.port import serial_devices
+from playmates.dynamixel.port import effective_latency, serial_devices
 from playmates.dynamixel.protocol import error_names
 from playmates.dynamixel.robot import load_robot
 
@@ -60,7 +60,7 @@ def _open(args: argparse.Namespace) -> tuple[Bus, object]:
     robot = load_robot(args.robot) if args.robot else None
     port = args.port or (robot.bus["port"] if robot else "/dev/ttyUSB0")
     baud = args.baud or (robot.bus["baudrate"] if robot else 1_000_000)
-    latency = robot.bus["latency_ms"] if robot else 16.0
+    latency = effective_latency(port, robot.bus["latency_ms"] if robot else 16.0)
     return Bus.open(port, baud, latency_ms=latency, retries=args.retries), robot
 
 

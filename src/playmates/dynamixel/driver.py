@@ -17,7 +17,6 @@ the rest of the robot keeps working.
 from __future__ import annotations
 
 import logging
-import os
 import threading
 import time
 from dataclasses import dataclass, field
@@ -33,6 +32,7 @@ from playmates.dynamixel.control_table import (
 )
 from playmates.dynamixel.errors import DynamixelError
 from playmates.dynamixel.kinematics import Odometry, WheelGeometry
+from playmates.dynamixel.port import effective_latency
 from playmates.dynamixel.motion import Phase, Plan, plan
 from playmates.dynamixel.protocol import ERR_OVERHEATING, ERR_OVERLOAD, error_names
 from playmates.dynamixel.robot import JointSpec, RobotDescription, WheelSpec
@@ -139,15 +139,12 @@ class RobotDriver:
     def open(cls, robot: RobotDescription, port: str | None = None, latency_ms: float | None = None) -> RobotDriver:
         """Open the robot's bus (``port`` overrides ``bus.port`` of the yaml).
 
-        ``latency_ms`` overrides ``bus.latency_ms``. On a pseudo-terminal (simulated servos) it
-        is at least PTY_LATENCY_MS: there is no FTDI timer, but the far end is a process that a
-        loaded machine may not schedule within the 4 ms a 1 ms latency timer allows.
+        ``latency_ms`` overrides ``bus.latency_ms`` (which is raised to at least
+        ``port.PTY_LATENCY_MS`` on a pseudo-terminal, see ``port.effective_latency``).
         """
         b = robot.bus
         path = port or b["port"]
-        latency = b["latency_ms"] if latency_ms is None else latency_ms
-        if os.path.realpath(path).startswith("/dev/pts/") and latency_ms is None:
-            latency = max(latency, PTY_LATENCY_MS)
+        latency = effective_latency(path, b["latency_ms"]) if latency_ms is None else latency_ms
         bus = Bus.open(path, b["baudrate"], latency_ms=latency, retries=b["retries"])
         return cls(robot, bus)
 

@@ -87,6 +87,19 @@ class Port(PortHandler):
         return dropped
 
 
+#: Reply wait on a pseudo-terminal (simulated servos): there is no FTDI latency timer, but the
+#: far end is a process that a loaded machine may not schedule within the 4 ms a 1 ms timer
+#: allows; at 10 ms a lost reply costs ~22 ms.
+PTY_LATENCY_MS = 10.0
+
+
+def effective_latency(path: str, latency_ms: float) -> float:
+    """The latency to plan reply timeouts with: ``latency_ms``, at least PTY_LATENCY_MS on a pty."""
+    if os.path.realpath(path).startswith("/dev/pts/"):
+        return max(latency_ms, PTY_LATENCY_MS)
+    return latency_ms
+
+
 def open_port(path: str, baudrate: int, latency_ms: float = 16.0) -> Port:
     """Open ``path`` at ``baudrate``; raise DynamixelError that says how to fix a failure."""
     port = Port(path, latency_ms=latency_ms)
