@@ -4,8 +4,10 @@ One concern per module: ``templates`` (colour templates as data, hw/colours.yaml
 (the pinhole model on the neck, hw/camera.yaml: bearing, distance and physical size of a blob),
 ``blobs`` (threshold, connected components, fragment merging, size class), ``calibration``
 (derive a template from marked example images), ``sound`` (block-wise band energy over an
-adaptive noise floor; one event per rattle). Nothing here imports ROS; the nodes in
-playmates_ros are thin wrappers. docs/perception.md describes it.
+adaptive noise floor; one event per rattle), ``images`` (sensor_msgs/Image <-> numpy by field
+name), ``devices`` (opening the webcam and its microphone, with errors that list what exists),
+``cli`` (``playmates perception ...``). Nothing here imports ROS; the nodes in playmates_ros are
+thin wrappers. docs/perception.md describes it.
 """
 
 from __future__ import annotations
