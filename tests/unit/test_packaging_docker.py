@@ -476,3 +476,45 @@ def test_servo_bus_crosses_containers_through_the_entrypoints_bridge(tmp_path):
                     wait_until(device.exists, 15, what=f"{device} from attach_servo_bus (start {attempt})")
                     scan_and_read()
                 wait_until(lambda: not device.exists(), 10, what="socat to remove its pty link")
+
+
+def test_dynamixel_node_drives_the_simulated_robot_through_the_bridge(tmp_path):
+    # The compose topology without Docker: the simulated hardware (`playmates sim`, as the sim
+    # service runs it), the entry point's bridge on both sides, and the dynamixel node opening
+    # the bridged device as in a jimmy container. Reads (joint_states) and writes (a neck
+    # action) must both cross.
+    from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
+
+    from playmates_ros.ros import QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data
+
+    assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
+    port = free_port()
+    links = tmp_path / "run"
+    device = tmp_path / "dev" / "ttyUSB0"
+    device.parent.mkdir(parents=True)
+    reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    ArmAction = get_message("playmates_msgs/msg/ArmAction")
+    ArmStatus = get_message("playmates_msgs/msg/ArmStatus")
+    finished = (ArmStatus.DONE, ArmStatus.FAILED)
+    with start_playmates("sim", "--robots", "jimmy", "--no-camera", "--no-audio", "--link-dir", str(links)), \
+            Shell(f'serve_servo_bus "{links}/jimmy/ttyDXL" {port}', env={"SIM_SERVO_BIND": "127.0.0.1"}), \
+            Shell(f'attach_servo_bus "{device}" 127.0.0.1 {port}'):
+        wait_until(device.exists, 30, what="the bridged servo bus")
+        with start_node("dynamixel", "-r", "__ns:=/jimmy", "-p", "robot:=jimmy", "-p", f"port:={device}",
+                        "-p", "use_sim_time:=true") as node, \
+                TopicListener("/jimmy/joint_states", "sensor_msgs/msg/JointState", qos=qos_profile_sensor_data) as joints, \
+                TopicListener("/jimmy/arm/status", "playmates_msgs/msg/ArmStatus", qos=reliable) as status, \
+                TopicPublisher("/jimmy/arm/action", "playmates_msgs/msg/ArmAction", qos=reliable) as actions:
+            node.wait_for_line("10 of 10 servos answering", timeout=30)
+            first = joints.wait_for(1, timeout=20)[0]
+            assert "neck_tilt" in first.name
+            actions.wait_for_subscribers(1)
+            status.wait_for_publishers(1)
+            actions.publish(ArmAction(id=7, primitive=ArmAction.NECK, angle=0.2))
+            while not any(m.id == 7 and m.state in finished for m in status.messages):
+                status.wait_for(len(status.messages) + 1, timeout=30)
+            done = next(m for m in status.messages if m.id == 7 and m.state in finished)
+            assert done.state == ArmStatus.DONE, f"the neck action failed through the bridge: {done.reason}"
+            seen = len(joints.messages)
+            latest = joints.wait_for(seen + 1, timeout=10)[-1]
+            assert abs(latest.position[list(latest.name).index("neck_tilt")] - 0.2) < 0.05
