@@ -317,6 +317,11 @@ def test_robot_description_errors_name_every_problem(tmp_path):
     for expected in ("id 1 is also left_shoulder_pitch", "no joint named 'neck_tilt'", "wheels.radius: -1 must be positive",
                      "actions.poke.sweep", "faults.recovery: 'pray'"):
         assert expected in text
+    raw = yaml.safe_load(load_robot("jimmy").path.read_text())
+    raw["actions"]["grasp"]["width"]["huge"] = 0.5
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(DynamixelError, match=r"actions.grasp.width.huge: grasp width 0.500 m is out of reach"):
+        load_robot(path)
     with pytest.raises(DynamixelError, match="robots in .*jenny.*jimmy"):
         load_robot("bob")
 

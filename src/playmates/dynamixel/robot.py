@@ -358,7 +358,7 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
         raise DynamixelError(
             f"robot description {path} has {len(c.problems)} problem(s):\n  " + "\n  ".join(c.problems)
         )
-    return RobotDescription(
+    desc = RobotDescription(
         name=name,
         path=path,
         bus={
@@ -385,4 +385,21 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
         faults=faults,
         raw=raw,
     )
+    _check_plans(desc)
+    return desc
+
+
+def _check_plans(desc: RobotDescription) -> None:
+    """Every action value must be doable with this geometry (e.g. a grasp width within reach)."""
+    from playmates.dynamixel.motion import plan  # motion needs this module: import late
+
+    problems = []
+    for primitive, key in (("poke", "speed"), ("grasp", "width")):
+        for value in desc.actions[primitive][key]:
+            try:
+                plan(desc, primitive, value)
+            except DynamixelError as exc:
+                problems.append(f"actions.{primitive}.{key}.{value}: {exc}")
+    if problems:
+        raise DynamixelError(f"robot description {desc.path} has {len(problems)} problem(s):\n  " + "\n  ".join(problems))
 
