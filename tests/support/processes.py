@@ -16,6 +16,8 @@ Start a process (it inherits CYCLONEDDS_URI and ROS_DOMAIN_ID from tests/conftes
 - ``start_node(module, *ros_args)``: ``python -m playmates_ros.<module> --ros-args ...``
 - ``start_module(module, *args)``: ``python -m <module> ...`` (e.g. playmates.runtime.demo)
 - ``start_playmates(*args)``: the ``playmates`` CLI
+- ``start_tool(*args)``: only the runtime's ``topic``/``node`` tools (quicker to start)
+- ``start_demo(which, *ros_args)``: the runtime's demo nodes (talker, listener, params, clock)
 - ``Process``: ``.lines`` (all output lines so far, stdout and stderr interleaved),
   ``.stdout_lines``, ``.stderr_lines``, ``.wait_for_line(pattern)``, ``.wait_exit(timeout)``,
   ``.stop()`` (SIGINT, then SIGKILL after ``timeout``; returns the exit code).
@@ -179,6 +181,12 @@ def start_node(module: str, *ros_args: str, env: dict[str, str] | None = None, n
 def start_playmates(*args: str, env: dict[str, str] | None = None, name: str | None = None) -> Process:
     """The ``playmates`` command line (as ``python -m playmates.cli``)."""
     return start_module("playmates.cli", *args, env=env, name=name or f"playmates {' '.join(args[:2])}")
+
+
+def start_tool(*args: str, env: dict[str, str] | None = None) -> Process:
+    """The runtime's topic/node tools alone (``python -m playmates.runtime.cli``): same behaviour as
+    ``playmates topic ...`` without importing every other subcommand (faster to start)."""
+    return start_module("playmates.runtime.cli", *args, env=env, name=f"tool {' '.join(args[:2])}")
 
 
 def start_demo(which: str, *ros_args: str, env: dict[str, str] | None = None) -> Process:

@@ -197,7 +197,7 @@ def install_signal_handlers() -> None:
         if sig in _installed_handlers:
             continue
         current = signal.getsignal(sig)
-        if current in (signal.default_int_handler, signal.SIG_DFL):
+        if current in (signal.default_int_handler, signal.SIG_DFL, signal.SIG_IGN, None):
             _installed_handlers[sig] = current
             signal.signal(sig, handler)
 

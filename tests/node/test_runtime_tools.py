@@ -1,0 +1,69 @@
+"""playmates topic/node tools against real node processes, compared with what ros2 prints."""
+
+from __future__ import annotations
+
+import re
+
+from support.processes import TopicListener, start_demo, start_playmates, start_tool, wait_until
+
+from playmates.runtime.qos import QoSProfile
+
+
+def test_topic_list_node_list_and_info_see_a_namespaced_talker():
+    with start_demo("talker", "-r", "__ns:=/jimmy", "-p", "rate:=5.0") as talker:
+        talker.wait_for_line("Publishing #1")
+        # Once through the real ``playmates`` entry point, the rest through the tools alone.
+        with start_playmates("topic", "list", "-t") as listing:
+            assert listing.wait_exit(40) == 0
+        assert "/jimmy/chatter [std_msgs/msg/String]" in listing.stdout_lines
+        with start_tool("node", "list") as nodes:
+            assert nodes.wait_exit(30) == 0
+        assert "/jimmy/talker" in nodes.stdout_lines
+        assert not any(line.startswith("/_") for line in nodes.stdout_lines), "hidden tool node listed"
+        with start_tool("topic", "info", "/jimmy/chatter") as info:
+            assert info.wait_exit(30) == 0
+        assert info.stdout_lines[:3] == ["Type: std_msgs/msg/String", "Publisher count: 1", "Subscription count: 0"]
+
+
+def test_echo_once_prints_yaml_like_ros2_and_picks_transient_local():
+    # A transient-local talker that already finished: only a TRANSIENT_LOCAL echo can see it.
+    with start_demo("talker", "-p", "topic:=/latched", "-p", "count:=2", "-p", "rate:=50.0",
+                    "-p", "durability:=transient_local") as talker:
+        talker.wait_for_line("published 2 messages")
+        with start_tool("topic", "echo", "/latched") as echo:
+            echo.wait_for_line("Hello World: 2", timeout=30)
+        assert echo.stdout_lines[:4] == ["data: 'Hello World: 1'", "---", "data: 'Hello World: 2'", "---"]
+        with start_tool("topic", "echo", "--once", "/latched", "std_msgs/msg/String") as once:
+            assert once.wait_exit(30) == 0
+        assert once.stdout_lines == ["data: 'Hello World: 1'", "---"]
+
+
+def test_pub_once_waits_for_the_subscriber_and_delivers_a_custom_message():
+    with TopicListener("/jimmy/arm/action", "playmates_msgs/msg/ArmAction", QoSProfile(depth=10)) as listener:
+        values = "{header: auto, id: 4, primitive: poke, parameter: fast, angle: 0.5}"
+        with start_tool("topic", "pub", "-1", "/jimmy/arm/action", "playmates_msgs/msg/ArmAction", values) as pub:
+            msgs = listener.wait_for(1, timeout=30)
+            assert pub.wait_exit(30) == 0
+    msg = msgs[0]
+    assert (msg.id, msg.primitive, msg.parameter, msg.angle) == (4, "poke", "fast", 0.5)
+    assert msg.header.stamp.sec > 0  # 'auto' filled the header with the current time
+    assert "publisher: beginning loop" in pub.stdout_lines
+
+
+def test_hz_reports_the_talker_rate():
+    with start_demo("talker", "-p", "rate:=20.0", "-p", "topic:=/fast"):
+        with start_tool("topic", "hz", "/fast") as hz:
+            line = hz.wait_for_line(r"average rate: \d", timeout=20)
+            hz.wait_for_line(r"average rate: \d", timeout=10, start=hz.lines.index(line) + 1)
+    rates = [float(m.group(1)) for m in (re.match(r"average rate: ([\d.]+)", l) for l in hz.stdout_lines) if m]
+    assert 14.0 < rates[-1] < 26.0, rates
+    assert any(re.match(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", l) for l in hz.stdout_lines)
+
+
+def test_bad_type_and_bad_values_are_named():
+    with start_tool("topic", "pub", "-1", "/x", "std_msgs/msg/Nope", "{}") as bad_type:
+        assert bad_type.wait_exit(30) == 1
+    assert "unknown message type 'std_msgs/msg/Nope'" in bad_type.output
+    with start_tool("topic", "pub", "-1", "/x", "geometry_msgs/msg/Twist", "{linear: {q: 1}}") as bad_field:
+        assert bad_field.wait_exit(30) == 1
+    assert "geometry_msgs/msg/Twist.linear has no field 'q'" in bad_field.output
