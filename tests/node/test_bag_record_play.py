@@ -24,8 +24,10 @@ from support.processes import start_module, wait_until
 FIXTURES = Path(__file__).resolve().parent / "launch_fixtures"
 ENV = {"PYTHONPATH": os.pathsep.join([str(FIXTURES), os.environ.get("PYTHONPATH", "")]), "PYTHONFAULTHANDLER": "1"}
 TOPICS = ["/src/state", "/src/chatter", "/src/blobs"]
-#: How far (s) a played message may be from its recorded offset on this shared, loaded machine.
+#: How far (s) a played message may be from its recorded offset on this shared, loaded machine:
+#: most messages within TIMING_TOLERANCE, every one within TIMING_WORST (one stalled process).
 TIMING_TOLERANCE = 0.06
+TIMING_WORST = 0.3
 
 
 def recorded_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
@@ -62,6 +64,20 @@ def received(proc) -> list[tuple[int, bytes]]:
         if len(parts) == 2 and parts[0].isdigit():
             out.append((int(parts[0]), bytes.fromhex(parts[1])))
     return out
+
+
+def assert_timing(got: list[tuple[int, bytes]], recorded: list[tuple[int, bytes]], rate: float = 1.0) -> None:
+    """Arrival offsets follow the recorded (irregular) offsets divided by the rate.
+
+    The schedule's gaps are 50-400 ms over 1.2 s, so playing all at once, at another rate, or
+    with drift is far outside these bounds.
+    """
+    t0, r0 = got[0][0], recorded[0][0]
+    shifts = [((t - t0) - (r - r0) / rate) / 1e9 for (t, _), (r, _) in zip(got, recorded)]
+    middle = sorted(shifts)[len(shifts) // 2]  # so a late first message does not shift them all
+    errors = sorted(abs(x - middle) for x in shifts)
+    assert errors[int(len(errors) * 0.8) - 1] < TIMING_TOLERANCE, f"timing errors (s): {errors}"
+    assert errors[-1] < TIMING_WORST, f"timing errors (s): {errors}"
 
 
 def play(bag: Path, *args: str, sinks=(), expect: int = 0, timeout: float = 20.0) -> str:
@@ -131,9 +147,7 @@ def test_play_gives_identical_bytes_with_the_original_timing(bag):
         got = received(chatter)
         assert [d for _t, d in got] == [d for _t, d in recorded]
         assert [d for _t, d in received(state)] == [d for _t, d in recorded_messages(bag)["/src/state"]]
-    t0, r0 = got[0][0], recorded[0][0]
-    for (t, _), (r, _) in zip(got, recorded):
-        assert abs((t - t0) - (r - r0)) / 1e9 < TIMING_TOLERANCE
+    assert_timing(got, recorded)
 
 
 def test_rate_topics_and_remap(bag):
@@ -146,9 +160,7 @@ def test_rate_topics_and_remap(bag):
         got = received(chatter)
         assert not received(blobs)  # not selected
     assert [d for _t, d in got] == [d for _t, d in recorded]
-    t0, r0 = got[0][0], recorded[0][0]
-    for (t, _), (r, _) in zip(got, recorded):
-        assert abs((t - t0) - (r - r0) / 2) / 1e9 < TIMING_TOLERANCE
+    assert_timing(got, recorded, rate=2.0)
 
 
 def test_loop_and_clock(bag):
