@@ -18,6 +18,7 @@ reply wait) instead of ``playmates.dynamixel.port.Port``.
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import time
@@ -37,12 +38,22 @@ def start_servos(robot: str, timing: bool) -> tuple[subprocess.Popen, str]:
     cmd = [sys.executable, "-m", "playmates_sim.servos", "--robot", robot]
     if not timing:
         cmd.append("--no-timing")
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, preexec_fn=_hardware_priority)
     path = proc.stdout.readline().strip()
     if not path:
         proc.kill()
         raise SystemExit("the virtual servos did not start")
     return proc, path
+
+
+def _hardware_priority() -> None:
+    """The virtual servos stand in for hardware, which no scheduler ever delays: give their
+    process a higher priority where allowed (root), so a busy machine measures the driver and
+    not the emulator's wake-up latency. Without the privilege it runs at normal priority."""
+    try:
+        os.nice(-10)
+    except OSError:
+        pass
 
 
 def limit_hz(n_joints: int, baudrate: int, return_delay_s: float) -> float:
@@ -72,7 +83,7 @@ def measure(bus: Bus, ids: list[int], seconds: float, label: str) -> float:
     return cycles / (time.perf_counter() - start)
 
 
-def run(robot_name: str, seconds: float) -> int:
+def run(robot_name: str, seconds: float, plot: str | None = None) -> int:
     robot = load_robot(robot_name)
     ids = [j.id for j in robot.joints]
     baud = robot.bus["baudrate"]
@@ -108,6 +119,9 @@ def run(robot_name: str, seconds: float) -> int:
     software = rows[0][1]
     print(f"Dynamixel bus cycle: SYNC_WRITE goal+speed to {len(ids)} arm joints + {len(ids)} READs of "
           f"present position, {baud} bps, virtual AX-12As in another process")
+    load = os.getloadavg()[0]
+    print(f"machine: {os.cpu_count()} cores, load average {load:.1f} (above the core count the software "
+          "cost, not the wire, decides)")
     print(f"{'configuration':58s} {'rate Hz':>9s} {'limit Hz':>9s} {'of limit':>9s} {'failed':>6s}")
     for label, rate, limit, failures in rows:
         lim = f"{limit:9.1f}" if limit else f"{'-':>9s}"
@@ -120,17 +134,41 @@ def run(robot_name: str, seconds: float) -> int:
     per_cycle_sw = 1.0 / software
     print(f"bounded by: wire+return delays {per_cycle_wire * 1e3:.2f} ms/cycle + software {per_cycle_sw * 1e3:.2f} ms/cycle "
           f"(measured with timing off) -> expected {1.0 / (per_cycle_wire + per_cycle_sw):.1f} Hz")
+    if plot:
+        _plot(rows, plot)
+        print(f"plot: {plot}")
     floor_ok = all(rate >= 0.5 * limit for _label, rate, limit, _f in rows if limit and not _label.startswith("stock"))
     print("floor (at least half the limit):", "met" if floor_ok else "NOT met (machine load? see the software cost row)")
     return 0 if floor_ok else 1
+
+
+def _plot(rows, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = [label.replace(", ", ",\n") for label, *_ in rows]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    x = range(len(rows))
+    ax.bar([i - 0.2 for i in x], [r[1] for r in rows], width=0.4, label="measured")
+    ax.bar([i + 0.2 for i in x], [r[2] or 0 for r in rows], width=0.4, label="wire-time limit")
+    ax.set_xticks(list(x), labels, fontsize=7)
+    ax.set_ylabel("bus cycles per second")
+    ax.set_title("SYNC_WRITE to the arm joints + a READ of each")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--robot", default="jimmy")
     parser.add_argument("--seconds", type=float, default=2.0, help="seconds per configuration (default 2)")
+    parser.add_argument("--plot", metavar="PNG", help="also draw measured rate against the limit into this file")
     args = parser.parse_args(argv)
-    return run(args.robot, args.seconds)
+    return run(args.robot, args.seconds, args.plot)
 
 
 if __name__ == "__main__":
