@@ -11,7 +11,9 @@ Runs the bridge's loop (playmates_sim.simulation.Simulation) as fast as it can (
 * sensors, neck nodding: the worst case, the necks never still, so every frame misses the
   renderer's cache of the empty room (a full-frame ray cast);
 * with --dds: the moving case again with the bridge node publishing every frame, audio block,
-  /clock tick and ground-truth pose over Cyclone DDS (serialisation and writes included).
+  /clock tick and ground-truth pose over Cyclone DDS (serialisation and writes included); and
+  once more as ``playmates sim`` runs, frames drawn and published by the render worker process
+  (the loop does not wait for it; the line says how many planned frames it had to drop).
 
 Each line gives the ratio to the baseline of the same run. The figure to read is the moving
 case (with DDS when --dds is given): a real-time factor above 1 means CI can run the simulated
@@ -89,6 +91,7 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
                 if node is not None:
                     node.publish_step(out)
             wall = time.perf_counter() - wall0
+            overruns = sim.render_worker.overruns if sim.render_worker is not None else 0
         finally:
             if node is not None:
                 from playmates_ros.ros import rclpy
@@ -97,9 +100,17 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
                 rclpy.shutdown()
             sim.close()
     rtf = seconds / wall
+    if options.render_process:
+        planned = frames_planned(seconds, options)
+        print(f"{'':22s} render worker drew {planned - overruns} of {planned} planned frames "
+              f"({overruns} dropped because it was behind)")
     extra = f", {frames / seconds:.1f} frames/s and {chunks * options_block(options) / seconds:.0f} audio samples/s (both robots) per sim second" if frames or chunks else ""
     print(f"{name:22s} real-time factor {rtf:6.2f}  ({seconds:.0f} sim s in {wall:.2f} wall s{extra})", flush=True)
     return rtf
+
+
+def frames_planned(seconds: float, options: SimOptions) -> int:
+    return int(round(seconds * options.fps)) * len(options.robots)
 
 
 def options_block(options: SimOptions) -> int:
@@ -133,6 +144,10 @@ def main(argv: list[str] | None = None) -> int:
         os.environ.setdefault("PLAYMATES_BACKEND", "cyclonedds")
         dds = run_case("sensors, moving + DDS", args.seconds, options(True), True, True)
         print(f"ratio to baseline: sensors moving with DDS publishing {dds / base:.3f}")
+        worker_options = options(True)
+        worker_options.render_process = True
+        worker = run_case("as the bridge runs", args.seconds, worker_options, True, True)
+        print(f"ratio to baseline: the bridge as it runs (render worker process + DDS) {worker / base:.3f}")
         moving = dds
     print(f"sustained real-time factor (two robots, cameras {args.fps:g} fps, audio 16 kHz): {moving:.2f}")
     return 0
