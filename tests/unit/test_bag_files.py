@@ -183,14 +183,13 @@ def test_a_salvaged_single_mcap_file_can_be_read_directly(bag, tmp_path):
 def test_recording_qos_follows_the_publishers_like_rosbag2():
     reliable_tl = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     best_effort = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
-    reliable = QoSProfile(depth=50)
     p = subscription_profile([reliable_tl])
-    assert (p.reliability, p.durability, p.depth) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 10)
+    assert (p.reliability, p.durability, p.depth) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 100)
     p = subscription_profile([reliable_tl, best_effort])  # mixed: what matches both
     assert (p.reliability, p.durability) == (ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.VOLATILE)
-    assert subscription_profile([reliable]).depth == 50
+    assert subscription_profile([QoSProfile(depth=500)]).depth == 500
     p = subscription_profile([])
-    assert (p.reliability, p.durability, p.depth) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 10)
+    assert (p.reliability, p.durability, p.depth) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.VOLATILE, 100)
     p = playback_profile([qos(transient=True, depth=100)])
     assert (p.reliability, p.durability, p.depth) == (ReliabilityPolicy.RELIABLE, DurabilityPolicy.TRANSIENT_LOCAL, 100)
     assert playback_profile([qos(), qos(reliable=False)]).reliability == ReliabilityPolicy.BEST_EFFORT

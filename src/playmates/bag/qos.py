@@ -20,6 +20,10 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 _S = 1_000_000_000
 #: History depth rosbag2 uses when no publisher says more (rmw_qos_profile_default).
 DEFAULT_DEPTH = 10
+#: The recorder's reader depth at least: a Python recorder takes samples more slowly than
+#: rosbag2's C++ one, and a keep-last reader drops what it cannot hold (measured: 12 of 90
+#: 640x480 images at 30 Hz lost with depth 10 on the loaded CI machine).
+RECORD_DEPTH = 100
 
 
 def _time(duration: Any) -> QosTime:
@@ -78,12 +82,12 @@ def endpoint_profile(info: Any) -> Any | None:
     return None
 
 
-def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable[int]) -> Any:
+def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable[int], least: int = DEFAULT_DEPTH) -> Any:
     from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     all_reliable = bool(reliable) and all(reliable)
     all_transient = bool(transient) and all(transient)
-    depth = max([DEFAULT_DEPTH, *depths])
+    depth = max([least, *depths])
     return QoSProfile(
         history=HistoryPolicy.KEEP_LAST,
         depth=depth,
@@ -95,8 +99,9 @@ def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable
 def subscription_profile(offers: Sequence[Any]) -> Any:
     """The recorder's subscription QoS for publishers offering ``offers`` (runtime QoSProfiles).
 
-    The depth is at least rosbag2's 10 and at least every publisher's depth, so a burst a
-    publisher may queue is not dropped on our side.
+    The depth is at least RECORD_DEPTH and at least every publisher's depth, so a burst is
+    not dropped on our side. (A transient-local reader still gets only what each publisher
+    keeps: its own depth.)
     """
     from playmates.runtime.qos import DurabilityPolicy, ReliabilityPolicy
 
@@ -104,6 +109,7 @@ def subscription_profile(offers: Sequence[Any]) -> Any:
         [p.reliability == ReliabilityPolicy.RELIABLE for p in offers],
         [p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offers],
         [int(p.depth) for p in offers],
+        RECORD_DEPTH,
     )
 
 
