@@ -99,7 +99,9 @@ def test_calibration_recovers_a_colour_under_other_light(tmp_path):
     assert result.coverage > 0.97 and result.false_positive < 0.005
     new = TEMPLATES.replace_colour(result.template)
     out = tmp_path / "colours.yaml"
+    out.write_text("# my room, December\n# second line\ncolours: {}\n")
     save_templates(new, out)
+    assert out.read_text().startswith("# my room, December\n# second line\n")
     reloaded = load_templates(out)
     assert reloaded.colours["green"] == result.template and reloaded.colours["pink"] == TEMPLATES.colours["pink"]
     # The recalibrated detector finds both objects in a fresh frame of that room.

@@ -100,8 +100,8 @@ def _calibrate(args: argparse.Namespace) -> int:
     print(f"  {result.pixels} marked pixels in {len(samples)} image(s); the template takes "
           f"{100 * result.coverage:.1f}% of them and {100 * result.false_positive:.2f}% of the rest")
     if result.false_positive > 0.005:
-        print("  warning: it also takes unmarked pixels; mark every object of this colour, or raise "
-              "--hue-margin/--percentile's opposite (a smaller margin)", file=sys.stderr)
+        print("  warning: it also takes unmarked pixels; mark every object of this colour, or use a "
+              "smaller --hue-margin or a larger --percentile", file=sys.stderr)
     for other in templates.colours.values():
         if other.name != args.colour and _hue_overlap(t, other):
             print(f"  warning: its hue range overlaps {other.name}'s ({other.hue_min}..{other.hue_max})",

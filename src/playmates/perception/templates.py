@@ -217,9 +217,18 @@ def load_templates(path: Path | str | None = None) -> Templates:
 
 
 def save_templates(templates: Templates, path: Path | str) -> None:
-    """Write templates to a colours file, keeping a one-line note on where the format is described."""
+    """Write templates to a colours file, keeping the comment block at the top of an existing one."""
     path = Path(path)
     header = "# Colour templates of the blob detector; hw/colours.yaml of the source tree explains the form.\n"
+    if path.exists():
+        lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+        kept = []
+        for line in lines:
+            if not line.startswith("#"):
+                break
+            kept.append(line)
+        if kept:
+            header = "".join(kept)
     body = yaml.safe_dump(templates.to_yaml(), sort_keys=False, default_flow_style=None)
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(header + body, encoding="utf-8")
