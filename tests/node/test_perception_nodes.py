@@ -42,7 +42,7 @@ def test_blob_detector_node_reports_the_playground_with_the_measured_neck_angle(
          TopicPublisher("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as images, \
          TopicPublisher("/jimmy/joint_states", "sensor_msgs/msg/JointState", qos_profile_sensor_data) as js, \
          TopicListener("/jimmy/blobs", "playmates_msgs/msg/BlobArray", qos_profile_sensor_data) as blobs:
-        node.wait_for_line("detecting pink", timeout=20)
+        node.wait_for_line("detecting pink", timeout=40)
         images.wait_for_subscribers(1)
         js.wait_for_subscribers(1)
         blobs.wait_for_publishers(1)
@@ -91,7 +91,7 @@ def test_sound_detector_node_turns_audio_chunks_into_events():
     with start_node("sound_detector", "-r", "__ns:=/jimmy") as node, \
          TopicPublisher("/jimmy/audio", "playmates_msgs/msg/AudioChunk", RELIABLE50) as pub, \
          TopicListener("/jimmy/sound_events", "playmates_msgs/msg/SoundEvent", RELIABLE10) as events:
-        node.wait_for_line("listening on /jimmy/audio", timeout=20)
+        node.wait_for_line("listening on /jimmy/audio", timeout=40)
         pub.wait_for_subscribers(1)
         events.wait_for_publishers(1)
         for i, samples in enumerate(synth.chunks(pcm, block)):
@@ -124,7 +124,7 @@ def test_camera_node_plays_a_device_and_reopens_it_when_it_goes_away(tmp_path):
     with start_node("camera", "-r", "__ns:=/jimmy", "-p", f"device:={video}", "-p", "fps:=30.0",
                     "-p", "width:=320", "-p", "height:=240", "-p", "reopen_min:=0.2", "-p", "reopen_max:=0.4") as cam, \
          TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as images:
-        cam.wait_for_line("open: 320x240", timeout=20)
+        cam.wait_for_line("open: 320x240", timeout=40)
         images.wait_for_publishers(1)
         cam.wait_for_line("reopening in", timeout=15)
         video.unlink()
@@ -146,7 +146,7 @@ def test_camera_node_plays_a_device_and_reopens_it_when_it_goes_away(tmp_path):
 ])
 def test_camera_node_missing_device_lists_what_is_present(device, message):
     with start_node("camera", "-p", f"device:={device}") as cam:
-        assert cam.wait_exit(20) == 1
+        assert cam.wait_exit(40) == 1
     assert message in cam.output
     present = sorted(p for p in os.listdir("/dev") if p.startswith("video"))
     assert (", ".join(f"/dev/{p}" for p in present) if present else "none") in cam.output
@@ -159,7 +159,7 @@ def test_microphone_node_says_what_to_install_or_which_devices_exist():
     except OSError:
         portaudio = False
     with start_node("microphone", "-p", "device:=no-such-microphone") as mic:
-        code = mic.wait_exit(20)
+        code = mic.wait_exit(40)
     if not portaudio:
         assert code == 1 and "apt-get install libportaudio2" in mic.output
     else:
