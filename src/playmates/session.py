@@ -1,0 +1,258 @@
+"""One session of the two-robot graph on simulated hardware, started and watched from outside.
+
+The demo, the physical experiment (Sect. 6) and the whole-graph tests all do the same thing:
+start the ``sim`` graph (ros_ws/src/playmates_ros/graphs/sim.yaml) with the pure-pip launcher
+as a child process, watch the robots' topics from this process over DDS, and stop the graph when
+the learner's behaviour is done and its final model is out. What the session learned is read
+from the learner's own topics (``learner/model`` carries recall, accuracy and correct decisions
+against the world's ground truth), never computed here.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from playmates.errors import PlaymatesError
+
+#: Where the launcher keeps its loopback-only Cyclone DDS configuration.
+LOCAL_DDS = Path(__file__).resolve().parent / "launch" / "cyclonedds-local.xml"
+
+
+class SessionError(PlaymatesError):
+    """The graph could not be started, died, or did not finish in time."""
+
+
+@dataclass
+class SessionConfig:
+    """The arguments of one session (graph arguments of sim.yaml, plus how to run it)."""
+
+    setting: str = "act50-obj50"
+    strategy: str = "stimulus-enhancement"
+    partner_behaviour: str = "goal-only"
+    budget: int = 8
+    batch: int = 8
+    seed: int = 1
+    rtf: float = 2.0
+    camera_size: str = "320x240"
+    fps: float = 10.0
+    learner: str = "jimmy"
+    partner: str = "jenny"
+    state_dir: str = ""
+    fresh: bool = True
+    sim_args: str = ""
+    domain_id: int | None = None
+    log_path: str = ""
+    timeout: float = 900.0
+
+    def graph_arguments(self) -> list[str]:
+        return [
+            f"setting:={self.setting}", f"strategy:={self.strategy}",
+            f"partner_behaviour:={self.partner_behaviour}", f"budget:={self.budget}",
+            f"batch:={self.batch}", f"seed:={self.seed}", f"rtf:={self.rtf:g}",
+            f"camera_size:={self.camera_size}", f"fps:={self.fps:g}",
+            f"learner:={self.learner}", f"partner:={self.partner}",
+            f"state_dir:={self.state_dir}", f"fresh:={'true' if self.fresh else 'false'}",
+            f"sim_args:={self.sim_args}",
+        ]
+
+
+@dataclass
+class SessionResult:
+    """What a session produced, as the robots published it."""
+
+    config: SessionConfig
+    completed: bool
+    interactions: list[dict[str, Any]] = field(default_factory=list)       # the learner's own
+    demonstrations: list[dict[str, Any]] = field(default_factory=list)     # the partner's
+    model: dict[str, Any] = field(default_factory=dict)
+    decision: dict[str, Any] = field(default_factory=dict)
+    failures: list[str] = field(default_factory=list)
+    saliency_updates: int = 0
+    wall_time: float = 0.0
+    log_path: str = ""
+
+    @property
+    def recall(self) -> float:
+        return float(self.model.get("recall", math.nan))
+
+
+Event = Callable[[str, dict[str, Any]], None]
+
+
+def _record(msg: Any) -> dict[str, Any]:
+    return {
+        "robot": msg.robot, "sequence": int(msg.sequence), "object_id": msg.object_id,
+        "action_type": msg.action_type,
+        "parameters": {kv.key: kv.value for kv in msg.parameters},
+        "sound": bool(msg.sound), "strategy": msg.strategy, "demonstration": msg.demonstration,
+    }
+
+
+def action_text(record: dict[str, Any]) -> str:
+    """``poke speed=fast distance=close`` of a record (distance last, as everywhere)."""
+    params = sorted(record["parameters"].items(), key=lambda kv: (kv[0] == "distance", kv[0]))
+    return " ".join([record["action_type"], *(f"{k}={v}" for k, v in params)])
+
+
+class _Observer:
+    """A runtime node in this process that listens to both robots."""
+
+    def __init__(self, config: SessionConfig, on_event: Event) -> None:
+        from playmates.runtime.context import Context
+        from playmates.runtime.executors import SingleThreadedExecutor
+        from playmates.runtime.messages import get_message
+        from playmates.runtime.node import Node
+        from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        self.config, self.on_event = config, on_event
+        self.context = Context()
+        self.context.init([], domain_id=config.domain_id)
+        self.node = Node("session_observer", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        latched = lambda depth: QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,  # noqa: E731
+                                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        learner, partner = f"/{config.learner}", f"/{config.partner}"
+        self.interactions: dict[int, dict[str, Any]] = {}
+        self.demonstrations: dict[int, dict[str, Any]] = {}
+        self.states: dict[str, str] = {}
+        self.failures: list[str] = []
+        self.model: dict[str, Any] = {}
+        self.decision: dict[str, Any] = {}
+        self.saliency_updates = 0
+        msg = get_message
+        self.node.create_subscription(msg("playmates_msgs/msg/Interaction"), f"{learner}/interactions",
+                                      self._on_own, latched(100))
+        self.node.create_subscription(msg("playmates_msgs/msg/Interaction"), f"{partner}/interactions",
+                                      self._on_demo, latched(100))
+        for robot in (learner, partner):
+            self.node.create_subscription(msg("playmates_msgs/msg/BehaviourState"), f"{robot}/behaviour/state",
+                                          self._on_state, latched(10))
+        self.node.create_subscription(msg("playmates_msgs/msg/ModelState"), f"{learner}/learner/model",
+                                      self._on_model, latched(1))
+        self.node.create_subscription(msg("playmates_msgs/msg/Decision"), f"{learner}/learner/decision",
+                                      self._on_decision, latched(1))
+        self.node.create_subscription(msg("playmates_msgs/msg/Saliencies"), f"{learner}/saliencies",
+                                      self._on_saliencies, latched(1))
+        self.train = self.node.create_publisher(msg("std_msgs/msg/Empty"), f"{learner}/learner/train", 10)
+        self.Empty = msg("std_msgs/msg/Empty")
+
+    def _on_own(self, m: Any) -> None:
+        if int(m.sequence) not in self.interactions:
+            self.interactions[int(m.sequence)] = r = _record(m)
+            self.on_event("interaction", r)
+
+    def _on_demo(self, m: Any) -> None:
+        if int(m.sequence) not in self.demonstrations:
+            self.demonstrations[int(m.sequence)] = r = _record(m)
+            self.on_event("demonstration", r)
+
+    def _on_state(self, m: Any) -> None:
+        self.states[m.robot] = m.state
+        if m.failure:
+            text = f"{m.robot}: {m.state} [{m.failure}] {m.detail}"
+            self.failures.append(text)
+            self.on_event("failure", {"robot": m.robot, "text": text})
+
+    def _on_model(self, m: Any) -> None:
+        self.model = {"version": int(m.version), "trained": bool(m.trained), "examples": int(m.examples),
+                      "positives": int(m.positives), "test_cases": int(m.test_cases),
+                      "recall": float(m.recall), "accuracy": float(m.accuracy),
+                      "precision": float(m.precision), "correct_decision": float(m.correct_decision),
+                      "classifier": m.classifier}
+        if m.trained:
+            self.on_event("model", self.model)
+
+    def _on_decision(self, m: Any) -> None:
+        self.decision = {"version": int(m.version), "valid": bool(m.valid), "object_id": m.object_id,
+                         "action_type": m.action_type,
+                         "parameters": {kv.key: kv.value for kv in m.parameters},
+                         "confidence": float(m.confidence)}
+
+    def _on_saliencies(self, _m: Any) -> None:
+        self.saliency_updates += 1
+
+    def spin(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=max(0.0, min(0.05, deadline - time.monotonic())))
+
+    def close(self) -> None:
+        if self.context.ok():
+            self.node.destroy_node()
+            self.context.shutdown()
+
+
+def _stop(proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
+    if proc.poll() is not None:
+        return
+    proc.send_signal(signal.SIGINT)
+    try:
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def run_session(config: SessionConfig, on_event: Event | None = None) -> SessionResult:
+    """Start the sim graph, watch it until the learner is done and trained, stop it."""
+    on_event = on_event or (lambda _kind, _data: None)
+    if not config.state_dir:
+        config.state_dir = tempfile.mkdtemp(prefix="playmates-session-")
+    if config.domain_id is None:
+        config.domain_id = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    log_path = Path(config.log_path or Path(config.state_dir) / "launch.log")
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    # This process must speak the same DDS as the graph: loopback only, same domain.
+    os.environ["CYCLONEDDS_URI"] = LOCAL_DDS.as_uri()
+    os.environ["ROS_DOMAIN_ID"] = str(config.domain_id)
+    argv = [sys.executable, "-m", "playmates.cli", "launch", "sim", "--local",
+            "--domain-id", str(config.domain_id), *config.graph_arguments()]
+    started = time.monotonic()
+    observer = _Observer(config, on_event)
+    with open(log_path, "ab") as log:
+        proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                start_new_session=True)
+    completed = False
+    try:
+        trained_for = -1
+        while True:
+            observer.spin(0.2)
+            if proc.poll() is not None:
+                raise SessionError(f"the graph stopped by itself (exit code {proc.returncode}); "
+                                   f"see {log_path}")
+            if time.monotonic() - started > config.timeout:
+                raise SessionError(f"the session did not finish within {config.timeout:.0f} s; see {log_path}")
+            state = observer.states.get(config.learner)
+            if state == "failed":
+                break
+            if state == "done":
+                count = len(observer.interactions)
+                if observer.model.get("examples") == count and observer.model.get("trained"):
+                    completed = True
+                    break
+                if trained_for != count:
+                    # The budget need not be a multiple of the batch: ask for the final training.
+                    observer.train.publish(observer.Empty())
+                    trained_for = count
+    finally:
+        _stop(proc)
+        result = SessionResult(
+            config=config, completed=completed,
+            interactions=[observer.interactions[k] for k in sorted(observer.interactions)],
+            demonstrations=[observer.demonstrations[k] for k in sorted(observer.demonstrations)],
+            model=dict(observer.model), decision=dict(observer.decision),
+            failures=list(observer.failures), saliency_updates=observer.saliency_updates,
+            wall_time=time.monotonic() - started, log_path=str(log_path))
+        observer.close()
+    return result
