@@ -360,3 +360,20 @@ def test_status_return_level_one_configuration():
         again.close()
     finally:
         r.bus.close()
+
+
+def test_a_missing_wheel_stops_the_other_instead_of_spinning_the_robot(rig):
+    rig.bus.unplug(10)  # right wheel
+    rig.driver.set_twist(0.1, 0.0, rig.now)
+    for _ in range(40):
+        rig.driver.set_twist(0.1, 0.0, rig.now)
+        rig.run(DT)
+    assert not rig.driver.servos["right_wheel"].present
+    assert rig.bus.wheel_speeds()["left_wheel"] == 0.0 and rig.driver.refused_twists > 0
+    assert rig.driver.odometry.yaw == pytest.approx(0.0, abs=0.02)
+    rig.bus.plug(10)
+    for _ in range(150):  # back within the re-probe interval (2 s), then both drive again
+        rig.driver.set_twist(0.1, 0.0, rig.now)
+        rig.run(DT)
+    speeds = rig.bus.wheel_speeds()
+    assert speeds["left_wheel"] == pytest.approx(speeds["right_wheel"], rel=0.01) and speeds["left_wheel"] > 2.5

@@ -133,7 +133,9 @@ class RobotDriver:
         self._wheel_command: dict[str, int] = {}
         self._last_tick: float | None = None
         self._torque_turn = -1
+        self._lame_warned = False
         self.timed_out_twists = 0
+        self.refused_twists = 0  #: drive cycles refused because a wheel was missing or off
 
     @classmethod
     def open(cls, robot: RobotDescription, port: str | None = None, latency_ms: float | None = None) -> RobotDriver:
@@ -546,6 +548,17 @@ class RobotDriver:
             self._twist = (0.0, 0.0)
             self._twist_at = None
             linear = angular = 0.0
+        lame = [w.name for w in self.robot.wheels if not self._wheel_ok(self.servos[w.name])]
+        if lame and (linear or angular):
+            # One wheel alone would spin the robot on the spot: drive both or neither.
+            if not self._lame_warned:
+                log.error("not driving: %s unavailable (%s)", ", ".join(lame),
+                          "; ".join(self.servos[n].last_problem or "no status packet" for n in lame))
+                self._lame_warned = True
+            self.refused_twists += 1
+            linear = angular = 0.0
+        elif not lame:
+            self._lame_warned = False
         left, right = self.geometry.wheel_speeds(linear, angular)
         commands: dict[int, int] = {}
         for w, speed in zip(self.robot.wheels, (left, right)):
@@ -561,6 +574,11 @@ class RobotDriver:
                 self.bus.sync_write("moving_speed", commands)
             except DynamixelError as exc:
                 log.error("wheel command failed: %s", exc)
+
+    def _wheel_ok(self, s: ServoState) -> bool:
+        # A wheel that missed even its last reply is not trusted to drive: a few cycles of the
+        # other wheel alone would already turn the robot.
+        return s.present and not s.alarm and self.bus.stat(s.id).consecutive_failures == 0
 
     def wheel_speed(self, name: str) -> float:
         """Measured wheel speed (rad/s, + forward) from present speed (wheel mode: output fraction)."""
