@@ -172,12 +172,19 @@ def test_reindex_rewrites_a_truncated_bag_that_rosbags_then_opens(bag):
     assert got == written[: len(got)] and len(got) >= 300
 
 
-def test_a_salvaged_single_mcap_file_can_be_read_directly(bag, tmp_path):
+def test_a_single_mcap_file_can_be_read_directly_even_truncated(bag, tmp_path):
     path, written = bag
     copy = tmp_path / "loose.mcap"
     shutil.copy(path / "session.mcap", copy)
     with BagReader(copy) as reader:
+        assert not reader.salvaged and reader.info.message_count == 400
+        assert reader.info.topic("/jimmy/blob").offered_qos_profiles[0].depth == 5
         assert list(reader.messages()) == written
+    copy.write_bytes(copy.read_bytes()[:-500])
+    with BagReader(copy) as reader:
+        assert reader.salvaged and "rosbags cannot open it" in reader.info.warnings[0]
+        got = list(reader.messages())
+    assert 300 <= len(got) < 400 and got == written[: len(got)]
 
 
 def test_recording_qos_follows_the_publishers_like_rosbag2():

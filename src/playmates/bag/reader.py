@@ -240,7 +240,29 @@ class BagReader:
         if path.is_file():
             if path.suffix != ".mcap":
                 raise BagError(f"{path} is neither a rosbag2 bag directory nor an .mcap file")
-            return self._salvage(path, [path], None, "metadata-less .mcap file")
+            if path.stat().st_size == 0:
+                raise BagError(f"{path} is empty or missing: the bag holds no data")
+            try:
+                reader = Reader(path)
+                reader.open()
+            except (ReaderError, OSError, struct.error, ValueError, KeyError) as exc:
+                return self._salvage(path, [path], None, f"rosbags cannot open it ({exc})")
+            self._reader = reader
+            topics = [
+                TopicRecord(
+                    name=c.topic,
+                    type=c.msgtype,
+                    serialization_format=getattr(c.ext, "serialization_format", "cdr"),
+                    offered_qos_profiles=list(getattr(c.ext, "offered_qos_profiles", [])),
+                    type_hash=c.digest or "",
+                    msgdef=c.msgdef.data,
+                    count=c.msgcount,
+                )
+                for c in reader.connections
+            ]
+            count = reader.message_count
+            return BagInfo(path, [path], "mcap", "", reader.start_time if count else 0,
+                           reader.end_time - 1 if count else 0, count, topics)  # fmt: skip
         meta = path / METADATA
         if not meta.exists():
             files = sorted(path.glob("*.mcap"))
