@@ -180,11 +180,11 @@ def test_a_single_mcap_file_can_be_read_directly_even_truncated(bag, tmp_path):
         assert not reader.salvaged and reader.info.message_count == 400
         assert reader.info.topic("/jimmy/blob").offered_qos_profiles[0].depth == 5
         assert list(reader.messages()) == written
-    copy.write_bytes(copy.read_bytes()[:-500])
+    copy.write_bytes(copy.read_bytes()[: int(copy.stat().st_size * 0.7)])
     with BagReader(copy) as reader:
         assert reader.salvaged and "rosbags cannot open it" in reader.info.warnings[0]
         got = list(reader.messages())
-    assert 300 <= len(got) < 400 and got == written[: len(got)]
+    assert 200 <= len(got) < 400 and got == written[: len(got)]
 
 
 def test_recording_qos_follows_the_publishers_like_rosbag2():
