@@ -515,6 +515,12 @@ def test_dynamixel_node_drives_the_simulated_robot_through_the_bridge(tmp_path):
                 status.wait_for(len(status.messages) + 1, timeout=30)
             done = next(m for m in status.messages if m.id == 7 and m.state in finished)
             assert done.state == ArmStatus.DONE, f"the neck action failed through the bridge: {done.reason}"
-            seen = len(joints.messages)
-            latest = joints.wait_for(seen + 1, timeout=10)[-1]
-            assert abs(latest.position[list(latest.name).index("neck_tilt")] - 0.2) < 0.05
+            # The servo reports the new angle (joint_states is best effort: the next messages).
+            def neck(m) -> float:
+                return m.position[list(m.name).index("neck_tilt")]
+
+            for _ in range(100):
+                if abs(neck(joints.messages[-1]) - 0.2) < 0.05:
+                    break
+                joints.wait_for(len(joints.messages) + 1, timeout=10)
+            assert abs(neck(joints.messages[-1]) - 0.2) < 0.05, [round(neck(m), 3) for m in joints.messages[-5:]]
