@@ -179,6 +179,11 @@ def _read_metadata(path: Path) -> dict[str, Any]:
     for key in ("version", "storage_identifier", "relative_file_paths", "topics_with_message_count"):
         if key not in info:
             raise BagError(f"{meta} lacks the key {key!r}; `playmates bag reindex {path}` rebuilds it from the MCAP file")
+    files = info["relative_file_paths"]
+    if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
+        raise BagError(f"{meta}: 'relative_file_paths' must list the storage files, got {files!r}")
+    if not isinstance(info["topics_with_message_count"], (list, type(None))):
+        raise BagError(f"{meta}: 'topics_with_message_count' must be a list")
     if info["storage_identifier"] not in ("mcap", "sqlite3"):
         raise BagError(f"{meta}: storage {info['storage_identifier']!r} is not supported (mcap or sqlite3)")
     missing = [name for name in info["relative_file_paths"] if not (path / Path(name).name).exists()]
