@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing as mp
+import os
 import sys
 import time
 
@@ -121,18 +122,23 @@ def main(argv=None) -> int:
     n_fits = sum(args.reps * len(c.checkpoints) * len(c.classifiers) for c in conditions)
     print(f"suite: {len(conditions)} conditions x {args.reps} repetitions, {n_fits} fits "
           f"(+ 12 x 20-fold systematic), {args.processes} processes")
-    t = time.perf_counter()
-    study.run()
-    fast_s = time.perf_counter() - t
-    print(f"fast path:      {fast_s:7.1f} s")
+    def cpu():  # this process and its finished workers: a load-independent measure
+        t = os.times()
+        return t.user + t.system + t.children_user + t.children_system
 
-    t = time.perf_counter()
+    t, c = time.perf_counter(), cpu()
+    study.run()
+    fast_s, fast_cpu = time.perf_counter() - t, cpu() - c
+    print(f"fast path:      {fast_s:7.1f} s wall, {fast_cpu:7.1f} s CPU")
+
+    t, c = time.perf_counter(), cpu()
     ref, ref_sys = reference(conditions, args.seed, ref_reps, args.processes)
-    ref_s = time.perf_counter() - t
+    ref_s, ref_cpu = time.perf_counter() - t, cpu() - c
     scale = args.reps / ref_reps
     note = f" (extrapolated from {ref_reps} repetitions)" if scale != 1 else ""
-    print(f"reference loop: {ref_s * scale:7.1f} s{note}")
-    print(f"ratio:          {ref_s * scale / fast_s:7.1f} x")
+    print(f"reference loop: {ref_s * scale:7.1f} s wall, {ref_cpu * scale:7.1f} s CPU{note}")
+    print(f"ratio:          {ref_s * scale / fast_s:7.1f} x wall, {ref_cpu / fast_cpu * scale:5.1f} x CPU"
+          f"  (load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
 
     problems = compare(study, ref, ref_sys, ref_reps)
     if problems:

@@ -117,3 +117,11 @@ def test_claims_are_judged_under_both_readings():
     # the systematic set: 2 sweeps x 6 environments x 2 readings
     sys_recs = [r for r in study.records if r["strategy"] == "systematic"]
     assert len(sys_recs) == 2 * 2 * 6
+
+
+def test_help_lists_every_experiment(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["experiment", "--help"])
+    assert exc.value.code == 0
+    text = capsys.readouterr().out
+    assert all(name in text for name in (*suite.EXPERIMENTS, "table5", "ttests", "claims", "all"))

@@ -46,7 +46,7 @@ def register(subparsers) -> None:
                     "the claims report. Results depend only on --seed and --reps.")
     sub = parser.add_subparsers(dest="experiment", metavar="EXPERIMENT", required=True)
     for name, help_text in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        p = sub.add_parser(name, help=help_text.replace("%", "%%"), description=help_text)
         p.add_argument("--reps", type=_positive, default=200,
                        help="repetitions per condition (paper: 200; default %(default)s)")
         p.add_argument("--seed", type=int, default=1, help="base seed (default %(default)s)")
