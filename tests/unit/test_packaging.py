@@ -348,6 +348,33 @@ def test_every_message_package_named_by_the_nodes_is_an_exec_depend():
         f"ros_ws/src/playmates_ros/package.xml does not <exec_depend> on them")
 
 
+def interface_names(paths: list[Path]) -> dict[str, set[str]]:
+    found: dict[str, set[str]] = {}
+    for path in paths:
+        for name in interface_names_in(path):
+            found.setdefault(name, set()).add(path.relative_to(ROOT).as_posix())
+    return found
+
+
+def test_every_playmates_msgs_type_named_anywhere_is_generated_from_msg_defs():
+    # On ROS 2, get_message("playmates_msgs/msg/X") finds only what rosidl generated from
+    # msg_defs/; a name without its .msg file fails there even if nothing else notices.
+    sources = [*NODE_DIR.glob("*.py"), *(ROOT / "sim_bridge").rglob("*.py"), *(ROOT / "src").rglob("*.py")]
+    missing = {name: sorted(where) for name, where in interface_names(sources).items()
+               if name.startswith("playmates_msgs/msg/")
+               and not (ROOT / "msg_defs" / f"{name.rsplit('/', 1)[1]}.msg").is_file()}
+    assert not missing, f"no msg_defs/<Name>.msg for {missing}"
+
+
+def test_the_simulated_hardware_finds_its_message_packages_in_the_image():
+    # The image's sim service runs playmates_sim on rclpy: the packages of the types it names must
+    # come in through the workspace's manifests (rosdep installs only what they declare).
+    available = exec_keys(package(ROS_PKG)) | exec_keys(package(WS_SRC / "playmates_msgs")) | {"playmates_msgs"}
+    named = {name.split("/")[0] for name in interface_names(sorted((ROOT / "sim_bridge").rglob("*.py")))}
+    assert "rosgraph_msgs" in named, "the scan found no /clock type in sim_bridge: it is broken"
+    assert named <= available, f"sim_bridge uses {sorted(named - available)}: add them to playmates_ros/package.xml"
+
+
 def test_the_import_scan_sees_the_backend_imports_of_ros_py():
     # The scan must see imports inside if/try blocks: ros.py imports rclpy in a try.
     found = imports_of(NODE_DIR / "ros.py")
