@@ -353,10 +353,12 @@ def test_status_return_level_one_configuration():
         r.driver.request(1, "torso", angle=0.5)
         r.run(3.0, until=r.finished(1))
         assert [s for s, _ in r.states(1)] == [STARTED, DONE]
-        assert all(r.driver.bus.stat(i).timeouts == 0 for i in range(1, 11))  # no reply was awaited
+        before = r.driver.bus.stat(4).transactions
+        r.driver.bus.write(4, "led", 1)  # sent, no reply awaited
+        assert r.driver.bus.stat(4).transactions == before and r.driver.bus.read_item(4, "led") == 1
         r.driver.close()
         again = RobotDriver.open(r.robot, r.bus.path)  # a restart finds them at level 1 already
-        assert again.start() == [] and again.bus.stat(4).timeouts == 0
+        assert again.start() == [] and 4 in again.bus.silent_writes
         again.close()
     finally:
         r.bus.close()
