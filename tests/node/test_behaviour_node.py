@@ -9,6 +9,7 @@ poke, as the sound detector would.
 from __future__ import annotations
 
 import json
+import pytest
 import math
 import time
 
@@ -107,7 +108,7 @@ class ScriptedRobot:
             (self.status if item[2] == "status" else self.sound).publish(item[1])
 
     def frame(self):
-        msg = self.BlobArray(neck_angle=-0.3)
+        msg = self.BlobArray(neck_angle=0.3)
         msg.header.stamp = self.node.get_clock().now().to_msg()
         for place in self.playground.places:
             ox, oy = to_odom(self.home, place.x, place.y)  # odometry starts at the robot's home
@@ -148,7 +149,7 @@ def test_one_learner_interaction_over_dds_then_acknowledged_then_resumed_after_a
             assert all(s.failure == "" for s in robot.states)
             [action] = robot.actions
             # From hw/jimmy.yaml: the home pose's neck to look over the playground, then down.
-            assert [(m.primitive, round(m.angle, 3)) for m in robot.necks] == [("neck", -0.3), ("neck", -0.7)]
+            assert [(m.primitive, round(m.angle, 3)) for m in robot.necks] == [("neck", 0.3), ("neck", 0.7)]
             robot.run_until(lambda: robot.records, 5, "the interaction record")
             record = robot.records[0]
             assert (record.robot, record.sequence, record.action_type) == ("jimmy", 1, action.primitive)
@@ -244,3 +245,45 @@ def test_learner_and_partner_nodes_take_turns_over_dds_through_the_relays(tmp_pa
 
 def seconds(stamp) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+@pytest.mark.graph
+def test_one_learner_interaction_on_simulated_hardware_matches_what_the_world_measured(tmp_path):
+    """The whole robot: sim bridge (camera, microphone, servos on a pty), dynamixel node, blob and
+    sound detectors, behaviour node on sim time. The record must say what the world measured.
+
+    """
+    from support.processes import TopicListener, start_playmates
+
+    with start_playmates("sim", "--robots", "jimmy", "--rtf", "1", "--link-dir", str(tmp_path),
+                         "--setting", "act50-obj50") as sim:
+        sim.wait_for_line("jimmy: servo port", timeout=30)
+        with start_node("dynamixel", "-r", "__ns:=/jimmy", "-p", "robot:=jimmy",
+                        "-p", f"port:={tmp_path / 'jimmy' / 'ttyDXL'}", name="dynamixel") as dxl, \
+             start_node("blob_detector", "-r", "__ns:=/jimmy", name="blob_detector"), \
+             start_node("sound_detector", "-r", "__ns:=/jimmy", name="sound_detector"), \
+             TopicListener("/jimmy/behaviour/state", "playmates_msgs/msg/BehaviourState", LATCHED) as states, \
+             TopicListener("/jimmy/interactions", "playmates_msgs/msg/Interaction", LATCHED) as records, \
+             TopicListener("/sim/ground_truth/outcomes", "playmates_msgs/msg/GroundTruthOutcome", LATCHED) as truth:
+            dxl.wait_for_line("servos answering", timeout=30)
+            # seed 4: the random learner's first choice is small-green, poke speed=fast distance=middle,
+            # which sounds in act50-obj50 (small objects are sound-makers, every poke sounds).
+            with start_node("behaviour", "-r", "__ns:=/jimmy", "-p", "robot:=jimmy", "-p", "use_sim_time:=true",
+                            "-p", "strategy:=random", "-p", "budget:=1", "-p", "seed:=4",
+                            "-p", f"state_file:={tmp_path / 'jimmy.json'}", name="behaviour") as behaviour:
+                deadline = time.monotonic() + 120
+                while not any(s.state in ("done", "failed") for s in states.messages):
+                    assert time.monotonic() < deadline, behaviour.output[-3000:]
+                    for listener in (states, records, truth):
+                        listener.spin_for(0.02)
+                assert states.messages[-1].state == "done", [(s.state, s.failure, s.detail) for s in states.messages]
+                truth.spin_for(0.5)
+                records.spin_for(0.2)
+    record = records.messages[0]
+    [measured] = [t for t in truth.messages if t.robot == "jimmy"]
+    params = {kv.key: kv.value for kv in record.parameters}
+    assert (record.object_id, record.action_type) == (measured.object_id, measured.action_type) == ("small-green", "poke")
+    assert params == {kv.key: kv.value for kv in measured.parameters} == {"speed": "fast", "distance": "middle"}
+    assert abs(measured.measured_distance - 0.17) < 0.035  # inside the world's middle bin
+    assert record.sound is True and measured.sound is True  # heard by the detector, as the world made it
+    assert {kv.key: kv.value for kv in record.context} == {"colour": "green", "size": "small"}

@@ -1,10 +1,8 @@
 """The virtual cameras through the real blob_detector node, from each home pose and neck angle.
 
-The neck moves through its servo: the test drives the virtual servos with the real driver over
-the pty (as the dynamixel node would). The blob detector gets the camera's downward tilt on a
-joint_states topic of its own, because hw/<robot>.yaml (neck_tilt + = looks up) and
-hw/camera.yaml (+ = looks down) disagree on the sign today; playmates_sim.camera converts
-explicitly, see docs/sim.md.
+Processes: the bridge, the robot's dynamixel node on its servo pty, and its blob_detector,
+wired as on the robot (the detector takes the neck angle from the dynamixel node's
+joint_states). The test moves the neck with ArmAction and reads the blobs.
 """
 
 from __future__ import annotations
@@ -14,55 +12,42 @@ import time
 import pytest
 from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
 
-from playmates.dynamixel.driver import DONE, RobotDriver
-from playmates.dynamixel.robot import load_robot
-from playmates.runtime.qos import qos_profile_sensor_data
-from playmates_sim.camera import NECK_TILT_DOWN_SIGN
+from playmates.runtime.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-NECKS = (-0.15, -0.3, -0.45)
+NECKS = (0.15, 0.3, 0.45)
 PLAYGROUND = ["large-green", "large-pink", "small-green", "small-pink"]
-
-
-def move_neck(driver: RobotDriver, angle: float, request_id: int) -> None:
-    driver.request(request_id, "neck", angle=angle)
-    end = time.monotonic() + 10
-    while time.monotonic() < end:
-        driver.tick(time.monotonic())
-        if any(e.id == request_id and e.state == DONE for e in driver.pop_events()):
-            return
-        time.sleep(0.01)
-    raise AssertionError(f"neck did not reach {angle}")
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+DONE = 2
 
 
 @pytest.mark.parametrize("robot", ["jimmy", "jenny"])
 def test_blob_detector_sees_every_object_from_home_at_each_neck_angle(tmp_path, robot):
-    with start_playmates("sim", "--robots", robot, "--rtf", "1", "--no-audio", "--link-dir", str(tmp_path)) as sim, \
-         start_node("blob_detector", "-r", f"__ns:=/{robot}", "-r", f"joint_states:=/test/{robot}/tilt") as det:
+    link = tmp_path / robot / "ttyDXL"
+    with start_playmates("sim", "--robots", robot, "--rtf", "1", "--no-audio", "--link-dir", str(tmp_path)) as sim:
         sim.wait_for_line(f"{robot}: servo port", timeout=20)
-        driver = RobotDriver.open(load_robot(robot), port=str(tmp_path / robot / "ttyDXL"))
-        try:
-            assert driver.start() == []
-            with TopicListener(f"/{robot}/blobs", "playmates_msgs/msg/BlobArray", qos_profile_sensor_data) as blobs, \
-                 TopicPublisher(f"/test/{robot}/tilt", "sensor_msgs/msg/JointState", qos_profile_sensor_data) as tilt:
-                blobs.wait_for_publishers(1)
-                tilt.wait_for_subscribers(1)
-                for i, neck in enumerate(NECKS):
-                    move_neck(driver, neck, i + 1)
-                    down = NECK_TILT_DOWN_SIGN * driver.joint_angle("neck_tilt")
-                    assert down == pytest.approx(-neck, abs=0.02)
-                    msg = tilt.type(name=["neck_tilt"], position=[down])
-                    settled = time.monotonic() + 0.3  # frames rendered before the neck arrived are older
+        with start_node("dynamixel", "-r", f"__ns:=/{robot}", "-p", f"robot:={robot}", "-p", f"port:={link}",
+                        "-p", "use_sim_time:=true"), \
+             start_node("blob_detector", "-r", f"__ns:=/{robot}", "-p", "use_sim_time:=true"), \
+             TopicListener(f"/{robot}/blobs", "playmates_msgs/msg/BlobArray", qos_profile_sensor_data) as blobs, \
+             TopicListener(f"/{robot}/arm/status", "playmates_msgs/msg/ArmStatus", RELIABLE) as status, \
+             TopicPublisher(f"/{robot}/arm/action", "playmates_msgs/msg/ArmAction", RELIABLE) as action:
+            blobs.wait_for_publishers(1, timeout=30)
+            action.wait_for_subscribers(1, timeout=30)
+            for i, neck in enumerate(NECKS, start=1):
+                action.publish(action.type(id=i, primitive="neck", angle=neck))
 
-                    def current():
-                        tilt.publish(msg)
-                        blobs.spin_for(0.1)
-                        fresh = [m for m, t in zip(blobs.messages, blobs.stamps)
-                                 if t > settled and abs(m.neck_angle - down) < 1e-3]
-                        return fresh[-1] if fresh else None
+                def arrived():
+                    status.spin_for(0.05)
+                    return any(s.id == i and s.state == DONE for s in status.messages)
 
-                    frame = wait_until(current, timeout=10, what=f"blobs at neck {neck}")
-                    seen = sorted(f"{b.size_class}-{b.colour}" for b in frame.blobs)
-                    assert seen == PLAYGROUND, f"{robot} at neck {neck}: {seen}"
-        finally:
-            driver.close()
-    assert det.returncode is not None
+                wait_until(arrived, timeout=20, what=f"neck at {neck}")
+                since = time.monotonic()
+
+                def frame():
+                    blobs.spin_for(0.1)
+                    fresh = [m for m, t in zip(blobs.messages, blobs.stamps)
+                             if t > since and abs(m.neck_angle - neck) < 0.03]
+                    return fresh[-1] if len(fresh) >= 2 else None  # the second: drawn after the neck arrived
+
+                seen = sorted(f"{b.size_class}-{b.colour}" for b in wait_until(frame, timeout=15, what=f"blobs at neck {neck}").blobs)
+                assert seen == PLAYGROUND, f"{robot} at neck {neck}: {seen}"

@@ -114,9 +114,9 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] not in NODES:
         print(__doc__, file=sys.stderr)
         return 2
-    rclpy.init(args=argv)
     node = None
     try:
+        rclpy.init(args=argv)
         node = NODES[argv[0]]()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
