@@ -23,8 +23,11 @@ Two places where the text reads differently from Table 6 are variants (``variant
 the default ``"table6"`` is Table 6 literally):
 
 - goal-directed, Sect. 4.1: "updating a random subset of the attributes of an object that made
-  sound"; each attribute (and each parameter of the action used) takes part in the update with
-  probability 1/2, the others keep their saliency.
+  sound", so that "the robot will interact with objects that have common attributes, rather
+  than exactly the same object". After a sound each attribute (and each action attribute)
+  takes part in the reinforcement with probability 1/2; the others are randomized (left
+  unchanged they would keep the sounding interaction's values on top and repeat it, which is
+  what the subset is meant to avoid).
 - goal-based social strategies after a silent demonstration, Sect. 5.3.5 and 8: they "only pay
   attention to the social partner's useful demonstrations" and "ignore demonstrations unrelated
   to the target learning goal", so a silent demonstration leaves the saliencies unchanged
@@ -156,6 +159,11 @@ def update_batch(
             new = _shift(new, domain, side, obj, act, -DOWN, UP, None)
             continue
         reinforced = _shift(new, domain, side, obj, act, UP, -DOWN, subset)
+        if subset is not None:
+            # The attributes left out of the subset are randomized: left unchanged, they would
+            # keep the sounding object's values on top and re-select the very same object.
+            in_slot = domain.object_mask | domain.action_type_mask[domain.action_type_of[act]]
+            reinforced = np.where(side & in_slot & ~subset, rand, reinforced)
         if rule == "follow-partner":
             new = reinforced
             continue

@@ -185,10 +185,13 @@ def test_text_variant_goal_directed_updates_a_random_subset_of_attributes():
     assert v[D.slot("colour", "green")] == pytest.approx(0.7)
     assert v[D.slot("colour", "pink")] == pytest.approx(0.4)
     assert v[D.slot("shape", "cube")] == pytest.approx(0.7)
-    assert np.all(v[[D.slot("size", x) for x in ("small", "medium", "large")]] == 0.5)
+    # attributes outside the subset are randomized, so the next object shares only some values
+    assert np.all(v[[D.slot("size", x) for x in ("small", "medium", "large")]] == 0.42)
     assert v[D.slot("action_type", "poke")] == pytest.approx(0.7)
     assert v[D.slot("poke.speed", "fast")] == pytest.approx(0.7)
-    assert np.all(v[[D.slot("poke.distance", x) for x in ("far", "middle", "close")]] == 0.5)
+    assert np.all(v[[D.slot("poke.distance", x) for x in ("far", "middle", "close")]] == 0.42)
+    # the grasp was not used: its parameters keep their saliency, as in Table 6
+    assert np.all(v[[D.slot("grasp.width", x) for x in D.attribute("grasp.width").values]] == 0.5)
     # silence: still random, as in Table 6
     assert np.all(run("goal-directed", own_sound=False, variant="text") == 0.42)
 
