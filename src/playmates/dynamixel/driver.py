@@ -316,13 +316,15 @@ class RobotDriver:
         self._torque_turn = (self._torque_turn + 1) % len(present)
         s = present[self._torque_turn]
         try:
-            if self.bus.read_item(s.id, "torque_enable"):
-                return
+            error, values = self.bus.read(s.id, "torque_enable")
         except DynamixelError as exc:
             self._failed(s, exc, self._last_tick or 0.0)
             return
-        if s.error & ALARMS:
-            return  # an alarm shut it down: _handle_alarms deals with that
+        if values["torque_enable"]:
+            return
+        if (error | s.error) & ALARMS:
+            s.error |= error  # an alarm shut it down since the state read: _handle_alarms' case
+            return
         log.warning("%s (id %d) has torque off without an alarm (power cycle?): reconfiguring it", s.name, s.id)
         s.last_problem = "found with torque off (power cycle?); reconfigured"
         if self._running and s.name in self._running.plan.joints:
