@@ -130,7 +130,8 @@ class RawWriter:
             data = bytes(data) + b"\0" * (4 - len(data) % 4)
         ret = ddspy_write(self._ref, data)
         if ret < 0:
-            raise DdsRuntimeError(f"DDS write failed on {self.writer.topic.name}: {DDSException(ret)}")
+            hint = f" (are these {len(data)} bytes really a serialized {self.typename}?)" if ret == -3 else ""
+            raise DdsRuntimeError(f"DDS write failed on {self.writer.topic.name}: {DDSException(ret)}{hint}")
 
     def matched_count(self) -> int:
         return int(self.writer.get_publication_matched_status().current_count)
