@@ -13,28 +13,33 @@ import sys
 
 from playmates.errors import PlaymatesError
 
-#: (module, summary) per subcommand group; order is the order in --help.
-SUBCOMMANDS: tuple[tuple[str, str], ...] = (
-    ("playmates.demo", "run the main job: Jimmy learns from Jenny on simulated hardware"),
-    ("playmates.experiments.cli", "the paper's simulation study: figures, tables, claims"),
-    ("playmates.physical.cli", "the physical experiment (Sect. 6) on simulated hardware"),
-    ("playmates.launch.cli", "start a graph of nodes, each in its own process"),
-    ("playmates.bag.cli", "record, play and inspect rosbag2 (MCAP) bags"),
-    ("playmates.runtime.cli", "topic and node tools without ROS (like ros2 topic / node)"),
-    ("playmates_sim.cli", "the simulated hardware for both robots"),
-    ("playmates.perception.cli", "colour calibration and perception tools"),
-    ("playmates.dynamixel.cli", "scan and inspect a Dynamixel bus"),
+#: (module, commands it registers) per subcommand group; order is the order in --help.
+SUBCOMMANDS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("playmates.demo", ("demo",)),
+    ("playmates.experiments.cli", ("experiment",)),
+    ("playmates.physical.cli", ("physical",)),
+    ("playmates.launch.cli", ("launch",)),
+    ("playmates.bag.cli", ("bag",)),
+    ("playmates.runtime.cli", ("topic", "node")),
+    ("playmates_sim.cli", ("sim",)),
+    ("playmates.perception.cli", ("perception",)),
+    ("playmates.dynamixel.cli", ("dynamixel",)),
 )
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Return the top-level parser with every importable subcommand registered."""
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """Return the top-level parser with the subcommands registered.
+
+    With ``command`` (the first word of the command line) only the module that provides it is
+    imported: some pull in scipy or OpenCV, and ``playmates bag info`` should not wait for them.
+    """
     parser = argparse.ArgumentParser(
         prog="playmates",
         description="Jimmy and Jenny: social robot learning of sound-making affordances.",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module_name, _summary in SUBCOMMANDS:
+    wanted = [m for m, names in SUBCOMMANDS if command in names]
+    for module_name in wanted or [m for m, _ in SUBCOMMANDS]:
         try:
             module = importlib.import_module(module_name)
         except ModuleNotFoundError as exc:
@@ -49,8 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run the ``playmates`` command line; return the process exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = sys.argv[1:] if argv is None else argv
+    parser = build_parser(words[0] if words else None)
+    args = parser.parse_args(words)
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

@@ -48,11 +48,13 @@ class SessionConfig:
     learner: str = "jimmy"
     partner: str = "jenny"
     state_dir: str = ""
-    fresh: bool = True
+    fresh: bool = False        # state_dir is new for every session unless given
     sim_args: str = ""
     domain_id: int | None = None
     log_path: str = ""
     timeout: float = 900.0
+    record: str = ""           # bag directory: record RECORD_TOPICS of the session there
+
 
     def graph_arguments(self) -> list[str]:
         return [
@@ -77,7 +79,8 @@ class SessionResult:
     model: dict[str, Any] = field(default_factory=dict)
     decision: dict[str, Any] = field(default_factory=dict)
     failures: list[str] = field(default_factory=list)
-    saliency_updates: int = 0
+    saliencies: list[dict[str, Any]] = field(default_factory=list)   # the learner's, in order
+    outcomes: list[dict[str, Any]] = field(default_factory=list)     # the world's ground truth
     wall_time: float = 0.0
     log_path: str = ""
 
@@ -87,6 +90,14 @@ class SessionResult:
 
 
 Event = Callable[[str, dict[str, Any]], None]
+
+
+#: What a recorded session keeps (no images or audio: a bag of them grows by ~5 MB/s).
+RECORD_TOPICS = (
+    "interactions", "interactions/ack", "partner/observation", "behaviour/state", "saliencies",
+    "learner/model", "learner/predictions", "learner/decision", "sound_events", "blobs",
+    "arm/action", "arm/status", "cmd_vel", "odom", "joint_states",
+)
 
 
 def _record(msg: Any) -> dict[str, Any]:
@@ -129,7 +140,8 @@ class _Observer:
         self.failures: list[str] = []
         self.model: dict[str, Any] = {}
         self.decision: dict[str, Any] = {}
-        self.saliency_updates = 0
+        self.saliencies: list[dict[str, Any]] = []
+        self.outcomes: list[dict[str, Any]] = []
         msg = get_message
         self.node.create_subscription(msg("playmates_msgs/msg/Interaction"), f"{learner}/interactions",
                                       self._on_own, latched(100))
@@ -144,6 +156,8 @@ class _Observer:
                                       self._on_decision, latched(1))
         self.node.create_subscription(msg("playmates_msgs/msg/Saliencies"), f"{learner}/saliencies",
                                       self._on_saliencies, latched(1))
+        self.node.create_subscription(msg("playmates_msgs/msg/GroundTruthOutcome"), "/sim/ground_truth/outcomes",
+                                      self._on_outcome, 100)
         self.train = self.node.create_publisher(msg("std_msgs/msg/Empty"), f"{learner}/learner/train", 10)
         self.Empty = msg("std_msgs/msg/Empty")
 
@@ -179,8 +193,15 @@ class _Observer:
                          "parameters": {kv.key: kv.value for kv in m.parameters},
                          "confidence": float(m.confidence)}
 
-    def _on_saliencies(self, _m: Any) -> None:
-        self.saliency_updates += 1
+    def _on_saliencies(self, m: Any) -> None:
+        self.saliencies.append({
+            "interaction": int(m.interaction), "update_source": m.update_source, "strategy": m.strategy,
+            "objects": {(s.attribute, s.value): float(s.saliency) for s in m.objects},
+            "actions": {(s.attribute, s.value): float(s.saliency) for s in m.actions}})
+
+    def _on_outcome(self, m: Any) -> None:
+        self.outcomes.append({"robot": m.robot, "object_id": m.object_id, "action": m.action,
+                              "sound": bool(m.sound), "stamp": m.header.stamp.sec + m.header.stamp.nanosec * 1e-9})
 
     def spin(self, seconds: float) -> None:
         deadline = time.monotonic() + seconds
@@ -220,7 +241,15 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
             "--domain-id", str(config.domain_id), *config.graph_arguments()]
     started = time.monotonic()
     observer = _Observer(config, on_event)
+    recorder = None
     with open(log_path, "ab") as log:
+        if config.record:
+            topics = [f"/{robot}/{topic}" for robot in (config.learner, config.partner)
+                      for topic in RECORD_TOPICS]
+            topics += ["/turn", "/sim/ground_truth/objects", "/sim/ground_truth/outcomes"]
+            recorder = subprocess.Popen(
+                [sys.executable, "-m", "playmates.cli", "bag", "record", "-o", config.record, *topics],
+                stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
         proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                 start_new_session=True)
     completed = False
@@ -247,12 +276,16 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
                     trained_for = count
     finally:
         _stop(proc)
+        if recorder is not None:
+            observer.spin(1.0)  # the recorder's last messages
+            _stop(recorder)
         result = SessionResult(
             config=config, completed=completed,
             interactions=[observer.interactions[k] for k in sorted(observer.interactions)],
             demonstrations=[observer.demonstrations[k] for k in sorted(observer.demonstrations)],
             model=dict(observer.model), decision=dict(observer.decision),
-            failures=list(observer.failures), saliency_updates=observer.saliency_updates,
+            failures=list(observer.failures), saliencies=list(observer.saliencies),
+            outcomes=list(observer.outcomes),
             wall_time=time.monotonic() - started, log_path=str(log_path))
         observer.close()
     return result

@@ -6,7 +6,7 @@ description: one real robot (Jimmy or Jenny) on its own hardware
 arguments:
   robot: {default: jimmy, description: this robot (hw/<robot>.yaml)}
   partner: {default: jenny, description: the other robot}
-  role: {default: learner, choices: [learner, partner], description: learner explores, partner demonstrates}
+  role: {default: learner, choices: [learner, partner], description: "learner explores, partner demonstrates"}
   strategy: {default: stimulus-enhancement, description: "the learner's exploration strategy (Table 6)"}
   partner_behaviour: {default: goal-only, description: "the partner's demonstration policy"}
   environment: {default: "", description: "partner only: the setting the teacher knows"}

@@ -17,7 +17,7 @@ arguments:
   camera_size: {default: 320x240, description: rendered camera resolution}
   fps: {default: 10, description: camera frames per sim second}
   state_dir: {default: /tmp/playmates-session, description: where journals and session files live}
-  fresh: {default: true, description: start a new session (false resumes the one in state_dir)}
+  fresh: {default: true, description: "start a new session (false resumes the one in state_dir; a respawned node always resumes only when false)"}
   sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
 nodes:
   - name: sim
@@ -44,6 +44,8 @@ nodes:
           - {robot: "${learner}", role: learner, strategy: "${strategy}", partner: "${partner}",
              first: "${learner}", budget: "${budget}", seed: "${seed}", use_sim_time: true,
              state_file: "${state_dir}/${learner}-behaviour.json", fresh: "${fresh}"}
+        respawn: true          # killed mid-session, it resumes from its session file
+        respawn_delay: 1.0
       - executable: partner_relay
         parameters:
           - {partner: "${partner}", use_sim_time: true}
@@ -51,6 +53,8 @@ nodes:
         parameters:
           - {robot: "${learner}", batch: "${batch}", evaluate: true, use_sim_time: true,
              journal: "${state_dir}/${learner}-journal.jsonl", fresh: "${fresh}"}
+        respawn: true          # killed mid-session, it resumes from its journal
+        respawn_delay: 1.0
   - namespace: ${partner}
     nodes:
       - executable: behaviour

@@ -1,0 +1,139 @@
+"""``playmates physical``: Table 8 on simulated hardware, and a recorded session replayed.
+
+- ``playmates physical table8``: every run of Table 8 as a real two-robot session; prints the
+  recall table beside the paper's and writes table8.json and table8.md.
+- ``playmates physical record --out BAG``: one session, recorded as a rosbag2 (MCAP) bag.
+- ``playmates physical replay BAG``: the bag's interactions replayed into a fresh learner node;
+  checks that it learns the very model the session's learner published.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from playmates.physical import PAPER_TABLE8, ROW_LABELS, STRATEGIES
+from playmates.session import SessionConfig, SessionError, run_session
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("physical", help="the physical experiment (Sect. 6) on simulated hardware",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    verbs = p.add_subparsers(dest="verb", metavar="VERB", required=True)
+
+    t = verbs.add_parser("table8", help="Table 8: recall of stimulus enhancement and blind mimicking",
+                         description="Run Table 8's 4 settings x 2 strategies x --reps sessions.")
+    t.add_argument("--reps", type=int, default=5, help="runs per cell (paper: 5)")
+    t.add_argument("--budget", type=int, default=8, help="interactions per run (paper: 8)")
+    t.add_argument("--rtf", type=float, default=2.0, help="real-time factor of the simulated hardware")
+    t.add_argument("--settings", nargs="+", default=list(PAPER_TABLE8), choices=list(PAPER_TABLE8))
+    t.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=list(STRATEGIES))
+    t.add_argument("--seed", type=int, default=1, help="run r uses seed SEED + r")
+    t.add_argument("--out", default="results/physical", help="folder for table8.json/.md and logs")
+    t.add_argument("--domain-id", type=int, default=None)
+    t.set_defaults(func=table8)
+
+    r = verbs.add_parser("record", help="run one session and record it as a bag")
+    r.add_argument("--out", required=True, help="bag directory to create")
+    r.add_argument("--setting", default="act50-obj50")
+    r.add_argument("--strategy", default="blind-mimicking")
+    r.add_argument("--budget", type=int, default=8)
+    r.add_argument("--seed", type=int, default=1)
+    r.add_argument("--rtf", type=float, default=2.0)
+    r.add_argument("--domain-id", type=int, default=None)
+    r.set_defaults(func=record)
+
+    b = verbs.add_parser("replay", help="replay a recorded session into a fresh learner")
+    b.add_argument("bag", help="a bag written by `playmates physical record`")
+    b.add_argument("--robot", default="jimmy", help="whose learner to reproduce")
+    b.add_argument("--rate", type=float, default=5.0, help="playback speed factor")
+    b.add_argument("--domain-id", type=int, default=None)
+    b.set_defaults(func=replay)
+
+
+def _pct(values: list[float]) -> str:
+    return "n/a" if not values else f"{100 * statistics.fmean(values):.0f}%"
+
+
+def table8(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    cells = [(s, g, rep) for s in args.settings for g in args.strategies for rep in range(args.reps)]
+    runs: list[dict[str, Any]] = []
+    started = time.monotonic()
+    for setting, strategy, rep in tqdm(cells, desc="Table 8 sessions", unit="session", disable=None):
+        config = SessionConfig(setting=setting, strategy=strategy, budget=args.budget,
+                               batch=args.budget, seed=args.seed + rep, rtf=args.rtf,
+                               domain_id=args.domain_id,
+                               state_dir=tempfile.mkdtemp(prefix=f"table8-{setting}-{strategy}-{rep}-",
+                                                          dir=out))
+        try:
+            result = run_session(config)
+            run = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
+                   "completed": result.completed, "recall": result.recall,
+                   "accuracy": result.model.get("accuracy", math.nan),
+                   "correct_decision": result.model.get("correct_decision", math.nan),
+                   "interactions": len(result.interactions),
+                   "sounds": sum(r["sound"] for r in result.interactions),
+                   "failures": len(result.failures), "wall_time": round(result.wall_time, 1),
+                   "log": result.log_path}
+        except SessionError as exc:
+            run = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
+                   "completed": False, "recall": math.nan, "error": str(exc)}
+        runs.append(run)
+        tqdm.write(f"{setting:12s} {strategy:21s} run {rep + 1}: "
+                   + (f"recall {run['recall']:.2f} ({run['interactions']} interactions, "
+                      f"{run['sounds']} with sound, {run['failures']} failures, {run['wall_time']} s)"
+                      if run["completed"] else f"INCOMPLETE {run.get('error', '')}"))
+    lines = ["| Environment | Stim. Enh. (paper) | Stim. Enh. (here) | B. Mimicking (paper) | B. Mimicking (here) |",
+             "|---|---|---|---|---|"]
+    for setting in args.settings:
+        row = [ROW_LABELS[setting]]
+        for strategy in STRATEGIES:
+            done = [r["recall"] for r in runs if r["setting"] == setting and r["strategy"] == strategy
+                    and r["completed"]]
+            row.append(f"{PAPER_TABLE8[setting][strategy]:.0f}%")
+            row.append(f"{_pct(done)} (n={len(done)})" if strategy in args.strategies else "-")
+        lines.append("| " + " | ".join(row) + " |")
+    table = "\n".join(lines)
+    wall = time.monotonic() - started
+    print(f"\nTable 8, recall over the 72 test cases, {args.reps} runs of {args.budget} interactions "
+          f"per cell ({wall / 60:.1f} min):\n{table}")
+    (out / "table8.md").write_text(table + "\n")
+    (out / "table8.json").write_text(json.dumps({"paper": PAPER_TABLE8, "runs": runs,
+                                                  "reps": args.reps, "budget": args.budget,
+                                                  "rtf": args.rtf, "wall_time": wall}, indent=1))
+    print(f"written: {out / 'table8.md'}, {out / 'table8.json'}")
+    return 0 if all(r["completed"] for r in runs) else 1
+
+
+def record(args: argparse.Namespace) -> int:
+    if Path(args.out).exists():
+        raise SessionError(f"{args.out} exists; choose a new bag directory with --out")
+    config = SessionConfig(setting=args.setting, strategy=args.strategy, budget=args.budget,
+                           batch=args.budget, seed=args.seed, rtf=args.rtf, domain_id=args.domain_id,
+                           record=args.out)
+    result = run_session(config)
+    if not result.completed:
+        print(f"session incomplete; see {result.log_path}")
+        return 1
+    print(f"recorded {len(result.interactions)} interactions of {config.learner} in {args.out}; "
+          f"model v{result.model.get('version')} recall {result.recall:.2f}")
+    return 0
+
+
+def replay(args: argparse.Namespace) -> int:
+    from playmates.physical.replay import replay_into_fresh_learner
+
+    outcome = replay_into_fresh_learner(Path(args.bag), robot=args.robot, rate=args.rate,
+                                        domain_id=args.domain_id)
+    print(outcome.summary())
+    return 0 if outcome.identical else 1

@@ -1,0 +1,133 @@
+"""Replaying a recorded session into a fresh learner reproduces the session's model.
+
+The bag holds what the robot's learner node received (``<robot>/interactions``) and what it
+published after its last training (``<robot>/learner/predictions``). A fresh learner node, with
+an empty journal of its own, is fed the bag's interactions by ``playmates bag play`` and asked
+to train; its predictions for all 72 pairs must equal the recorded ones.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from playmates.bag.reader import BagReader
+from playmates.runtime.messages import deserialize, get_message
+from playmates.session import LOCAL_DDS, SessionError
+
+
+@dataclass
+class ReplayOutcome:
+    """The recorded model and the replayed one, pair by pair."""
+
+    interactions: int
+    recorded: dict[tuple[str, str], tuple[bool, float]]
+    replayed: dict[tuple[str, str], tuple[bool, float]]
+
+    @property
+    def identical(self) -> bool:
+        if set(self.recorded) != set(self.replayed) or not self.recorded:
+            return False
+        return all(self.recorded[k][0] == self.replayed[k][0]
+                   and math.isclose(self.recorded[k][1], self.replayed[k][1], rel_tol=1e-6, abs_tol=1e-6)
+                   for k in self.recorded)
+
+    def summary(self) -> str:
+        same = sum(self.recorded.get(k, (None,))[0] == v[0] for k, v in self.replayed.items())
+        verdict = "the SAME model" if self.identical else "a DIFFERENT model"
+        return (f"replayed {self.interactions} interactions into a fresh learner: {verdict} "
+                f"({same} of {len(self.recorded)} predictions agree, "
+                f"{sum(v[0] for v in self.replayed.values())} pairs predicted to sound)")
+
+
+def _predictions(msg) -> dict[tuple[str, str], tuple[bool, float]]:
+    return {(p.object_id, p.action): (bool(p.sound), float(p.confidence)) for p in msg.predictions}
+
+
+def recorded_model(bag: Path, robot: str) -> tuple[int, dict[tuple[str, str], tuple[bool, float]]]:
+    """(number of interactions, last predictions) of ``robot``'s learner in the bag."""
+    sequences: set[int] = set()
+    last = None
+    for typename in ("playmates_msgs/msg/Interaction", "playmates_msgs/msg/Predictions"):
+        get_message(typename)  # deserialize() needs the class built
+    with BagReader(bag) as reader:
+        for topic, _stamp, data in reader.messages({f"/{robot}/interactions", f"/{robot}/learner/predictions"}):
+            if topic.endswith("/interactions"):
+                sequences.add(int(deserialize(data, "playmates_msgs/msg/Interaction").sequence))
+            else:
+                last = deserialize(data, "playmates_msgs/msg/Predictions")
+    if last is None:
+        raise SessionError(f"bag {bag} has no /{robot}/learner/predictions: record a whole session "
+                           "with `playmates physical record`")
+    return len(sequences), _predictions(last)
+
+
+def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0,
+                              domain_id: int | None = None, timeout: float = 120.0) -> ReplayOutcome:
+    """Play the bag's interactions into a new learner node; return both models."""
+    count, recorded = recorded_model(bag, robot)
+    os.environ["CYCLONEDDS_URI"] = LOCAL_DDS.as_uri()
+    if domain_id is not None:
+        os.environ["ROS_DOMAIN_ID"] = str(domain_id)
+    from playmates.runtime.context import Context
+    from playmates.runtime.executors import SingleThreadedExecutor
+    from playmates.runtime.messages import get_message
+    from playmates.runtime.node import Node
+    from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    latched = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    context = Context()
+    context.init([], domain_id=domain_id)
+    node = Node("replay_check", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    acks: set[int] = set()
+    replayed: list = []
+    node.create_subscription(get_message("playmates_msgs/msg/InteractionAck"), f"/{robot}/interactions/ack",
+                             lambda m: acks.add(int(m.sequence)), latched)
+    node.create_subscription(get_message("playmates_msgs/msg/Predictions"), f"/{robot}/learner/predictions",
+                             replayed.append, QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                                         durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    train = node.create_publisher(get_message("std_msgs/msg/Empty"), f"/{robot}/learner/train", 10)
+    journal = Path(tempfile.mkdtemp(prefix="playmates-replay-")) / "journal.jsonl"
+    learner = subprocess.Popen(
+        [sys.executable, "-m", "playmates_ros.learner", "--ros-args", "-r", f"__ns:=/{robot}",
+         "-p", f"robot:={robot}", "-p", f"journal:={journal}", "-p", "batch:=1000000"],
+        stdin=subprocess.DEVNULL)
+    player = None
+
+    def spin_until(predicate, what: str) -> None:
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > deadline:
+                raise SessionError(f"replay: timed out waiting for {what}")
+            if learner.poll() is not None:
+                raise SessionError(f"replay: the fresh learner exited with {learner.returncode}")
+            executor.spin_once(timeout_sec=0.05)
+
+    try:
+        spin_until(lambda: train.get_subscription_count() > 0, "the fresh learner")
+        player = subprocess.Popen([sys.executable, "-m", "playmates.cli", "bag", "play", str(bag),
+                                   "--rate", f"{rate:g}", "--topics", f"/{robot}/interactions"],
+                                  stdin=subprocess.DEVNULL)
+        spin_until(lambda: len(acks) >= count, f"{count} interactions acknowledged")
+        train.publish(get_message("std_msgs/msg/Empty")())
+        spin_until(lambda: bool(replayed) and len(replayed[-1].predictions) > 0, "the replayed model")
+    finally:
+        for proc in (player, learner):
+            if proc is not None and proc.poll() is None:
+                proc.send_signal(2)
+                try:
+                    proc.wait(15)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+        node.destroy_node()
+        context.shutdown()
+    return ReplayOutcome(count, recorded, _predictions(replayed[-1]))
