@@ -70,8 +70,10 @@ class Rig:
     fixed_distance: float | None = None  # a detector stuck on one distance estimate
     sounds: Callable[[ArmCommand], list[float]] = lambda cmd: []  # onsets after the action starts
     odometry: bool = True
-    neck: float = -0.3  # joint angle, hw/<robot>.yaml convention: + looks up
+    neck: float = 0.3  # joint angle, hw/<robot>.yaml convention (REP 103): + looks down
     camera_model: bool = False  # True: only objects inside the vertical field of view are seen
+    frame_lag: float = 0.0  # s from taking an image to its blobs arriving (a loaded pipeline)
+    _history: list = field(default_factory=list)  # (time, pose, neck) for lagged frames
     outputs: list = field(default_factory=list)
     times: list = field(default_factory=list)  # the time of each output
     partner_feed: Callable[[object], None] | None = None  # where TurnOut/InteractionOut go
@@ -108,32 +110,42 @@ class Rig:
             self._sound_queue.append((self.now + onset + 0.3, SoundEvent(self.now + onset, 0.2, -20.0)))
 
     def frame(self) -> BlobFrame:
+        """The blobs of the image taken ``frame_lag`` ago, stamped with when it was taken."""
+        taken = self.now - self.frame_lag
+        pose, neck = self.pose, self.neck
+        for t, p, n in reversed(self._history):
+            if t <= taken:
+                pose, neck = p, n
+                break
         if self.camera == "empty":
-            return BlobFrame(self.now, ())
+            return BlobFrame(taken, ())
         home = self.fsm.home
         blobs = []
         for place in PLAYGROUND.places:
             ox, oy = to_odom(home, place.x, place.y)
-            dx, dy = ox - self.pose.x, oy - self.pose.y
-            c, s = math.cos(-self.pose.yaw), math.sin(-self.pose.yaw)
+            dx, dy = ox - pose.x, oy - pose.y
+            c, s = math.cos(-pose.yaw), math.sin(-pose.yaw)
             rx, ry = c * dx - s * dy, s * dx + c * dy
             bearing = math.atan2(ry, rx)
             if rx <= 0 or abs(bearing) > 0.7:
                 continue
             if self.camera_model:
                 # hw/camera.yaml: camera ~0.33 m up, 0.055 m ahead of the base centre, +-23.4 deg
-                # vertically around the tilt (down = -neck); the sphere centre is 0.03-0.06 m up.
+                # vertically around the tilt (+ looks down); the sphere centre is 0.03-0.06 m up.
                 depression = math.atan2(0.33 - 0.03, rx - 0.055)
-                if abs(depression - (-self.neck)) > math.radians(23.4):
+                if abs(depression - neck) > math.radians(23.4):
                     continue
             colour = place.features["colour"]
             if self.camera == "swap":
                 colour = "pink" if colour == "green" else "green"
             distance = rx - BASE_FRONT + self.distance_bias
+            # The detector ranges with the neck angle it has now; an image taken at another
+            # angle is then mis-ranged (about 6 cm for 0.4 rad, as seen on the simulated robot).
+            distance += (self.neck - neck) * 0.15
             if self.fixed_distance is not None:
                 distance = self.fixed_distance
             blobs.append(Blob(colour, place.features["size"], bearing, distance))
-        return BlobFrame(self.now, tuple(blobs))
+        return BlobFrame(taken, tuple(blobs))
 
     def start(self) -> None:
         self.feed(self.fsm.start(self.now))
@@ -143,6 +155,8 @@ class Rig:
         v, w = self.velocity.linear, self.velocity.angular
         yaw = self.pose.yaw + w * dt
         self.pose = Pose2D(self.pose.x + v * dt * math.cos(yaw), self.pose.y + v * dt * math.sin(yaw), yaw)
+        self._history.append((self.now, self.pose, self.neck))
+        del self._history[:-200]
         if self.odometry:
             self.feed(self.fsm.on_odom(self.pose, self.now))
         if self.camera != "off" and self.now >= self._next_frame:

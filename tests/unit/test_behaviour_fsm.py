@@ -219,11 +219,12 @@ def test_an_estimate_far_from_the_known_place_is_distance_unreached_and_not_driv
 
 
 def test_an_estimate_that_keeps_missing_the_tolerance_is_distance_unreached():
-    rig = make_rig(learner_role(), budget=1, max_retries=0, max_skips=0)
+    # far: measured in the image all the way (nearer ones finish the last stretch on odometry)
+    far = Choice("small-pink", "grasp", {"width": "small", "distance": "far"})
+    rig = make_rig(FixedChoice(far), budget=1, max_retries=0, max_skips=0)
     rig.start()
     rig.run_until(lambda: rig.fsm.state == "approach")
-    nominal = {"close": 0.10, "middle": 0.17, "far": 0.24}[rig.fsm.attempt.choice.distance]
-    rig.fixed_distance = nominal + 0.03  # always 3 cm too far, wherever the robot stands
+    rig.fixed_distance = 0.24 + 0.03  # always 3 cm too far, wherever the robot stands
     rig.run_until(finished(rig), limit=200)
     assert rig.failures() == ["distance_unreached"]
     assert "after 4 adjustments" in next(r for r in rig.reports() if r.failure).detail
@@ -309,8 +310,8 @@ class FixedChoice(LearnerRole):
 
 def test_neck_looks_down_to_adjust_and_the_last_centimetres_go_by_odometry():
     choice = Choice("large-pink", "poke", {"speed": "fast", "distance": "close"})
-    rig = make_rig(FixedChoice(choice), budget=2, observe_neck=-0.3, approach_neck=-0.7)
-    rig.camera_model = True  # from home the objects are in view only with the neck at -0.3
+    rig = make_rig(FixedChoice(choice), budget=2, observe_neck=0.3, approach_neck=0.7)
+    rig.camera_model = True  # from home the objects are in view only with the neck at 0.3
     distances = []
     original = rig._arm
 
@@ -327,9 +328,32 @@ def test_neck_looks_down_to_adjust_and_the_last_centimetres_go_by_odometry():
     assert rig.fsm.state == "done" and rig.failures() == []
     necks = [(c.primitive, c.angle) for c in rig.arm_commands()]
     # Looks at the playground, looks down to adjust, pokes; the poke ends in the home pose.
-    assert necks == [("neck", -0.3), ("neck", -0.7), ("poke", 0.0)] * 2
+    assert necks == [("neck", 0.3), ("neck", 0.7), ("poke", 0.0)] * 2
     acts = [r for r in rig.reports() if r.state == "act"]
     # Too close to stay in the image: the final stretch is driven on the last measurement.
     assert all("by odometry" in r.detail for r in acts)
     assert [r["context"] for r in rig.records()] == [{"colour": "pink", "size": "large"}] * 2
     assert all(abs(d - 0.10) <= 0.016 for d in distances), distances
+
+
+def test_late_frames_are_judged_by_when_the_image_was_taken_not_when_it_arrived():
+    # middle: measured once in the image, the last stretch on odometry, so one stale measurement
+    # (an image from before the neck turned down, ranged with the new angle) would stick.
+    choice = Choice("small-green", "grasp", {"width": "small", "distance": "middle"})
+    rig = make_rig(FixedChoice(choice), budget=1, observe_neck=0.3, approach_neck=0.7)
+    rig.frame_lag = 0.8  # longer than the settle time: an arrival-time check would use stale views
+    distances = []
+    original = rig._arm
+
+    def arm(cmd):
+        if cmd.primitive == "grasp":
+            place = PLAYGROUND.place("small-green")
+            ox, oy = to_odom(rig.fsm.home, place.x, place.y)
+            distances.append(math.hypot(ox - rig.pose.x, oy - rig.pose.y) - 0.09)
+        original(cmd)
+
+    rig._arm = arm
+    rig.start()
+    rig.run_until(finished(rig))
+    assert rig.fsm.state == "done" and rig.failures() == []
+    assert abs(distances[0] - 0.17) <= 0.016, distances

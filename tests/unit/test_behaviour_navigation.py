@@ -44,8 +44,11 @@ def test_jennys_standing_pose_faces_the_object_from_her_side():
     place = playground.place("small-green")  # at (0.80, 0.36); Jenny at (1.60, 0, pi)
     ox, oy = to_odom(jenny, place.x, place.y)
     assert ox == pytest.approx(0.80) and oy == pytest.approx(-0.36)
-    stand = Standoff(base_front=0.09, margin=0.05).pose(jenny, (place.x, place.y), 0.10)
-    assert stand == Pose2D(pytest.approx(0.80 - 0.24), pytest.approx(-0.36), 0.0)
+    standoff = Standoff(base_front=0.09, margin=0.05, measure_from=0.20)
+    far = standoff.pose(jenny, (place.x, place.y), 0.24)  # nominal + margin
+    assert far == Pose2D(pytest.approx(0.80 - 0.24 - 0.05 - 0.09), pytest.approx(-0.36), 0.0)
+    close = standoff.pose(jenny, (place.x, place.y), 0.10)  # measured from 0.20 m at least
+    assert close == Pose2D(pytest.approx(0.80 - 0.20 - 0.09), pytest.approx(-0.36), 0.0)
 
 
 def test_wrap():

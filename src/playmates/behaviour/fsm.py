@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from playmates.behaviour import BehaviourError
-from playmates.behaviour.navigation import Adjustment, GoToPose, Limits, Standoff, target_blob
+from playmates.behaviour.navigation import Adjustment, GoToPose, Limits, Standoff, map_distance, target_blob
 from playmates.behaviour.persistence import SessionStore
 from playmates.behaviour.places import Playground
 from playmates.behaviour.roles import Choice, Role, Saliencies
@@ -103,7 +103,7 @@ class Settings:
     outcome_grace: float = 0.5  # s more to wait for the detector to report a late onset
     max_retries: int = 2
     max_skips: int = 3
-    # Neck joint angles (rad, hw/<robot>.yaml convention): looking over the playground from home,
+    # Neck joint angles (rad, hw/<robot>.yaml, REP 103: + looks down): over the playground from home,
     # and looking down at the object in front while adjusting the distance. None: leave the neck.
     observe_neck: float | None = None
     approach_neck: float | None = None
@@ -240,12 +240,15 @@ class Behaviour:
                     self._measure(now)
 
     def on_blobs(self, frame: BlobFrame, now: float) -> list[Output]:
-        if self.neck_wait is not None or now < self.frames_after:
+        # Freshness by the image's own stamp: a loaded camera pipeline delivers frames late, and
+        # a frame taken before the robot stopped or the neck arrived shows another view.
+        taken = frame.stamp if frame.stamp > 0.0 else now
+        if self.neck_wait is not None or taken < self.frames_after:
             return self._flush()  # taken while the neck moves or just after: not trusted
-        if self.state == OBSERVE:
+        if self.state == OBSERVE and taken >= self.entered:
             self._observe(frame, now)
         elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "measure":
-            if now >= self.attempt.stopped_at + self.settings.adjustment.settle:
+            if taken >= self.attempt.stopped_at + self.settings.adjustment.settle:
                 self._adjust(frame, now)
         return self._flush()
 
@@ -456,14 +459,21 @@ class Behaviour:
     def _adjust(self, frame: BlobFrame, now: float) -> None:
         attempt = self.attempt
         assert attempt is not None and self.pose is not None
-        adjustment = self.settings.adjustment
+        adjustment, standoff = self.settings.adjustment, self.settings.standoff
         place = self.playground.place(attempt.choice.object_id)
-        blob = target_blob(frame)
-        if blob is None or abs(blob.bearing) > adjustment.max_bearing:
-            if attempt.measured is None or now < attempt.stopped_at + adjustment.settle + adjustment.blind_wait:
+        nominal = self.settings.distances[attempt.choice.distance]
+        predicted = adjustment.predicted(*attempt.measured, self.pose) if attempt.measured else None
+        # Nearer than measure_from the object is at the image's edge: trust the last measurement
+        # and the odometry since, not a cut-off blob.
+        blind = predicted is not None and predicted < standoff.measure_from - adjustment.tolerance
+        blob = None if blind else target_blob(frame)
+        if blob is not None and abs(blob.bearing) > adjustment.max_bearing:
+            blob = None
+        if blob is None:
+            if predicted is None or (not blind and now < attempt.stopped_at + adjustment.settle + adjustment.blind_wait):
                 return  # nothing in front yet; the timeout names the failure if it stays so
-            distance = adjustment.predicted(*attempt.measured, self.pose)
-            how = "by odometry since the object left the image"
+            distance = predicted
+            how = "by odometry from the last measurement"
         else:
             want = (place.features["colour"], place.features["size"])
             if (blob.colour, blob.size_class) != want:
@@ -471,13 +481,18 @@ class Behaviour:
                            f"{blob.size_class or 'unclassified'} {blob.colour} blob, not a {want[1]} {want[0]} one",
                            now)
                 return
+            expected = map_distance(self.home, (place.x, place.y), self.pose, standoff.base_front)
+            if abs(blob.distance - expected) > adjustment.max_disagreement:
+                self._fail(DISTANCE_UNREACHED, f"the camera puts {place.id} at {blob.distance:.3f} m, its known "
+                           f"place at {expected:.3f} m: more than {adjustment.max_disagreement:g} m apart, so the "
+                           "estimate is not trusted", now)
+                return
             distance = blob.distance
             attempt.measured = (distance, self.pose)
             attempt.context = {"colour": blob.colour, "size": blob.size_class}
             for name, value in place.features.items():
                 attempt.context.setdefault(name, value)  # shape: the layout's (no shape detector)
             how = "in the image"
-        nominal = self.settings.distances[attempt.choice.distance]
         error = distance - nominal
         if abs(error) <= adjustment.tolerance:
             self._enter(ACT, now, detail=f"at {distance:.3f} m from {place.id} {how} "
@@ -488,15 +503,8 @@ class Behaviour:
             self._fail(DISTANCE_UNREACHED, f"{distance:.3f} m from {place.id} after "
                        f"{adjustment.max_steps} adjustments; wanted {nominal:.2f} +- {adjustment.tolerance} m", now)
             return
-        goal = adjustment.nudge(self.pose, error)
-        start = attempt.arrived or self.pose
-        if math.hypot(goal.x - start.x, goal.y - start.y) > adjustment.max_correction:
-            self._fail(DISTANCE_UNREACHED, f"the camera puts {place.id} at {distance:.3f} m; getting to "
-                       f"{nominal:.2f} m would move over {adjustment.max_correction:g} m from its known place, "
-                       "so the estimate is not trusted", now)
-            return
         attempt.phase = "nudge"
-        self.motion = GoToPose(goal, self.settings.limits, final_yaw=False)
+        self.motion = GoToPose(adjustment.nudge(self.pose, error), self.settings.limits, final_yaw=False)
         self._drive(self.pose, now)
 
     def _begin_act(self, now: float) -> None:

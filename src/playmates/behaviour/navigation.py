@@ -99,6 +99,10 @@ class Standoff:
 
     base_front: float = 0.07  # m, odometry origin (base centre) to the front of the base
     margin: float = 0.05  # m, stop this much farther than the nominal distance, then adjust
+    # m: nearer than this the object reaches the bottom of the image with the neck down (a
+    # 0.12 m sphere at 0.15 m is cut by the image edge), so it is measured from here at least
+    # and the rest is driven on odometry.
+    measure_from: float = 0.20
 
     def pose(self, home: Pose2D, object_xy: tuple[float, float], distance: float) -> Pose2D:
         """The odometry pose in front of the object, facing it along the home heading.
@@ -106,8 +110,14 @@ class Standoff:
         ``distance`` is object centre to the front of the base (docs/architecture.md).
         """
         ox, oy = to_odom(home, *object_xy)
-        back = distance + self.margin + self.base_front
+        back = max(distance + self.margin, self.measure_from) + self.base_front
         return Pose2D(ox - back, oy, 0.0)
+
+
+def map_distance(home: Pose2D, object_xy: tuple[float, float], pose: Pose2D, base_front: float) -> float:
+    """Where the known place says the object is: along the heading, from the front of the base."""
+    ox, oy = to_odom(home, *object_xy)
+    return (ox - pose.x) * math.cos(pose.yaw) + (oy - pose.y) * math.sin(pose.yaw) - base_front
 
 
 def target_blob(frame: BlobFrame) -> Blob | None:
@@ -126,8 +136,8 @@ class Adjustment:
     max_steps: int = 4  # measure-and-drive cycles before giving up
     max_bearing: float = 0.35  # rad, a blob farther off-axis is not "in front"
     settle: float = 0.3  # s after stopping before a frame counts (the camera pipeline lags)
-    max_step: float = 0.08  # m, one drive never goes farther than this on one estimate
-    max_correction: float = 0.15  # m from where navigation stopped: a larger one means a bad estimate
+    max_step: float = 0.15  # m, one drive never goes farther than this on one estimate
+    max_disagreement: float = 0.10  # m between the image's distance and the known place's: not trusted
     blind_wait: float = 0.5  # s without the object in front after a drive: it is below the image
 
     @staticmethod
