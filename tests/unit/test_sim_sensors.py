@@ -25,7 +25,7 @@ def detector():
 
 
 @pytest.mark.parametrize("robot", ["jimmy", "jenny"])
-@pytest.mark.parametrize("neck", [-0.15, -0.3, -0.45, -0.6])
+@pytest.mark.parametrize("neck", [0.15, 0.3, 0.45, 0.6])
 def test_blob_detector_finds_every_visible_object_from_home(detector, robot, neck):
     body = Body(load_robot(robot), LAYOUT.homes[robot], {"neck_tilt": neck})
     camera = VirtualCamera(robot, seed=1)
@@ -41,14 +41,14 @@ def test_blob_detector_finds_every_visible_object_from_home(detector, robot, nec
 
 
 def test_looking_up_past_the_objects_sees_none(detector):
-    body = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": 0.5})
+    body = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": -0.5})
     result = VirtualCamera("jimmy").render(body, LAYOUT.objects)
     assert detector.detect(result.image, camera_tilt(body)) == []
 
 
 def test_frames_follow_the_frame_rate_in_sim_time():
     camera = VirtualCamera("jimmy", fps=15)
-    body = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": -0.3})
+    body = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": 0.3})
     stamps = []
     for step in range(1, 401):  # 2 s in 5 ms steps
         now = step * 5_000_000
@@ -63,7 +63,7 @@ def test_dark_drop_and_freeze_faults_fire_where_they_should(detector):
                             parse_spec("drop_frames:jimmy:at=2:duration=0.5"),
                             parse_spec("camera_freeze:jimmy:at=3:duration=0.5")])
     camera = VirtualCamera("jimmy", fps=10, faults=faults)
-    body = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": -0.3})
+    body = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": 0.3})
     frames = {}
     for step in range(1, 801):
         now = step * 5_000_000
@@ -155,7 +155,7 @@ def test_fault_specs_and_files_are_validated(tmp_path):
 
 def test_partner_robot_stands_in_the_picture(detector):
     # Jenny right in front of Jimmy hides the two middle objects from him.
-    jimmy = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": -0.3})
+    jimmy = Body(load_robot("jimmy"), LAYOUT.homes["jimmy"], {"neck_tilt": 0.3})
     jenny = Body(load_robot("jenny"), Pose(0.45, 0.0, 3.14159), {})
     result = VirtualCamera("jimmy").render(jimmy, LAYOUT.objects, [jenny])
     hidden = sorted(t.id for t in result.truth if t.visible_fraction < 0.2)
