@@ -263,8 +263,8 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
             if time.monotonic() - started > config.timeout:
                 raise SessionError(f"the session did not finish within {config.timeout:.0f} s; see {log_path}")
             state = observer.states.get(config.learner)
-            if state == "failed":
-                break
+            if state == "failed" or observer.states.get(config.partner) == "failed":
+                break  # the learner cannot go on without its partner's turns
             if state == "done":
                 count = len(observer.interactions)
                 if observer.model.get("examples") == count and observer.model.get("trained"):

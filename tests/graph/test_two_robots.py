@@ -1,0 +1,114 @@
+"""The whole two-robot graph on simulated hardware: 13 processes over DDS on loopback.
+
+One session of Jimmy (stimulus enhancement) learning from Jenny (who always shows the goal),
+recorded as a bag. Midway, Jimmy's behaviour and learner nodes are killed (SIGKILL) and the
+launcher respawns them. The test checks what a user of the robots would: every interaction
+recorded exactly once and in order, outcomes that agree with what the world physically decided,
+saliency updates that follow Table 6's stimulus-enhancement rule, a trained model scored over the
+72 test cases, and that replaying the bag into a fresh learner gives the very same model.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+from pathlib import Path
+
+import pytest
+
+from playmates.physical.replay import replay_into_fresh_learner
+from playmates.session import SessionConfig, action_text, run_session
+
+pytestmark = pytest.mark.graph
+
+BUDGET = 3
+
+
+def _pid(log: Path, label: str) -> int | None:
+    found = re.findall(rf"\[INFO\] \[{re.escape(label)}\]: process started with pid \[(\d+)\]", log.read_text())
+    return int(found[-1]) if found else None
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory):
+    state = tmp_path_factory.mktemp("session")
+    bag = state / "bag"
+    config = SessionConfig(setting="act50-obj50", strategy="stimulus-enhancement", budget=BUDGET,
+                           batch=BUDGET, seed=3, rtf=2.0, state_dir=str(state), record=str(bag),
+                           domain_id=int(os.environ["ROS_DOMAIN_ID"]), timeout=600)
+    killed: list[str] = []
+
+    def on_event(kind, data):
+        # After Jimmy's first interaction: a crash of his behaviour and learner nodes.
+        if kind == "interaction" and data["sequence"] == 1 and not killed:
+            log = Path(config.state_dir) / "launch.log"
+            for label in ("jimmy/behaviour", "jimmy/learner"):
+                pid = _pid(log, label)
+                assert pid is not None, f"no pid of {label} in {log}"
+                os.kill(pid, signal.SIGKILL)
+                killed.append(label)
+
+    result = run_session(config, on_event)
+    return result, killed, bag
+
+
+def test_session_completes_with_every_interaction_once_and_in_order(session):
+    result, killed, _bag = session
+    assert killed == ["jimmy/behaviour", "jimmy/learner"]
+    log = Path(result.log_path).read_text()
+    assert "respawning" in log and "resumed with 1 interaction" in log, "the killed nodes did not resume"
+    assert result.completed, f"session incomplete: {result.failures[-3:]}; see {result.log_path}"
+    assert [r["sequence"] for r in result.interactions] == list(range(1, BUDGET + 1))
+    assert [r["sequence"] for r in result.demonstrations][:BUDGET - 1] == list(range(1, BUDGET))
+    assert result.model["examples"] == BUDGET, "an interaction was lost or counted twice"
+
+
+def test_outcomes_are_what_the_world_physically_decided(session):
+    """Each record's action is what the world measured, and its outcome what the world decided."""
+    result, _killed, _bag = session
+    for robot, records in (("jimmy", result.interactions), ("jenny", result.demonstrations)):
+        world = [o for o in result.outcomes if o["robot"] == robot]
+        for record in records:
+            match = next((i for i, o in enumerate(world) if o["object_id"] == record["object_id"]), None)
+            assert match is not None, f"the world saw no contact for {record}"
+            contact = world.pop(match)
+            assert contact["action"] == action_text(record), (contact, record)
+            assert contact["sound"] == record["sound"], (contact, record)
+    # Jenny shows the goal: in act50-obj50 every demonstration makes a sound.
+    assert result.demonstrations and all(d["sound"] for d in result.demonstrations)
+
+
+def test_saliency_updates_follow_stimulus_enhancement(session):
+    result, _killed, _bag = session
+    demos = {d["sequence"]: d for d in result.demonstrations}
+    checked = 0
+    for before, after in zip(result.saliencies, result.saliencies[1:]):
+        if after["update_source"] != "partner":
+            continue
+        demo = demos[after["interaction"]]  # the partner's turn that follows Jimmy's k-th interaction
+        features = {"colour": demo["object_id"].split("-")[1], "size": demo["object_id"].split("-")[0]}
+        for (attribute, value), new in after["objects"].items():
+            old = before["objects"][(attribute, value)]
+            expected = old + 0.2 if features.get(attribute) == value else old - 0.1
+            assert new == pytest.approx(min(1.0, max(0.0, expected)), abs=1e-5), (attribute, value)
+        assert all(0.0 <= s <= 1.0 for s in after["actions"].values())
+        checked += 1
+    assert checked >= 1, "no saliency update from an observed partner interaction"
+
+
+def test_model_is_scored_over_the_72_test_cases_and_decides(session):
+    result, _killed, _bag = session
+    model = result.model
+    assert model["trained"] and model["test_cases"] == 72
+    assert 0.0 <= model["recall"] <= 1.0 and 0.0 <= model["accuracy"] <= 1.0
+    assert result.decision["version"] == model["version"]
+
+
+def test_replaying_the_bag_into_a_fresh_learner_reproduces_the_model(session):
+    result, _killed, bag = session
+    outcome = replay_into_fresh_learner(bag, robot="jimmy", rate=5.0,
+                                        domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    assert outcome.interactions == BUDGET
+    assert len(outcome.recorded) == 72
+    assert outcome.identical, outcome.summary()
