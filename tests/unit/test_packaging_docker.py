@@ -524,3 +524,44 @@ def test_dynamixel_node_drives_the_simulated_robot_through_the_bridge(tmp_path):
                     break
                 joints.wait_for(len(joints.messages) + 1, timeout=10)
             assert abs(neck(joints.messages[-1]) - 0.2) < 0.05, [round(neck(m), 3) for m in joints.messages[-5:]]
+
+
+@pytest.mark.graph
+def test_a_robot_container_graph_explores_the_simulated_world_through_the_bridge(tmp_path):
+    # What the jimmy service runs, without Docker: docker/sim-robot.yaml under the project's
+    # launcher (the same graph evaluation as ros2 launch), its servo bus bridged by the entry
+    # point from the simulated hardware of the sim service. Every node must start, and the
+    # behaviour must go from observing to approaching an object: it saw one in the simulated
+    # camera and drives on the bridged servos.
+    from support.processes import TopicListener, start_playmates, wait_until
+
+    from playmates_ros.ros import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
+    port = free_port()
+    links = tmp_path / "run"
+    device = tmp_path / "dev" / "ttyUSB0"
+    device.parent.mkdir(parents=True)
+    latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    graph, _ = launches()["sim-robot"]
+    jimmy = compose()["services"]["jimmy"]["environment"]["GRAPH_ARGUMENTS"]
+    with start_playmates("sim", "--robots", "jimmy", "--link-dir", str(links), "--camera-size", "160x120"), \
+            Shell(f'serve_servo_bus "{links}/jimmy/ttyDXL" {port}', env={"SIM_SERVO_BIND": "127.0.0.1"}), \
+            Shell(f'attach_servo_bus "{device}" 127.0.0.1 {port}'):
+        wait_until(device.exists, 60, what="the bridged servo bus")
+        with start_playmates("launch", str(graph), "robot:=jimmy", "partner:=jenny", f"port:={device}",
+                             f"state_dir:={tmp_path}", *with_defaults(jimmy).split()) as launcher, \
+                TopicListener("/jimmy/behaviour/state", "playmates_msgs/msg/BehaviourState", qos=latched) as states:
+            # Generous: six Python processes start at once on two cores.
+            for name in ("dynamixel", "blob_detector", "sound_detector", "behaviour", "partner_relay", "learner"):
+                launcher.wait_for_line(f"[jimmy/{name}]: process started", timeout=60)
+            launcher.wait_for_line("10 of 10 servos answering", timeout=90)
+            for _ in range(200):
+                if any(m.state == "approach" for m in states.messages):
+                    break
+                states.wait_for(len(states.messages) + 1, timeout=60)
+            assert any(m.state == "approach" for m in states.messages), [m.state for m in states.messages]
+            assert not [m.failure for m in states.messages if m.failure]
+            code = launcher.stop(timeout=20)
+    assert code == 0, launcher.output[-3000:]
+    assert "process has died" not in launcher.output
