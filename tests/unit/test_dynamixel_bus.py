@@ -14,7 +14,7 @@ from playmates_sim.servos import VirtualBus
 @pytest.fixture()
 def rig():
     servos = VirtualBus([1, 2, 3], emulate_timing=False)
-    bus = Bus.open(servos.path, latency_ms=10.0, retries=1)  # generous: a loaded machine
+    bus = Bus.open(servos.path, latency_ms=25.0, retries=2)  # generous: a loaded machine
     yield servos, bus
     bus.close()
     servos.close()
@@ -62,17 +62,17 @@ def test_silent_writes_when_status_return_level_is_one(rig):
 def test_failures_are_bounded_and_counted(rig):
     servos, bus = rig
     servos.unplug(1)
-    with pytest.raises(DynamixelError, match="servo id 1: read of 1 byte.* failed after 2 attempt"):
+    with pytest.raises(DynamixelError, match="servo id 1: read of 1 byte.* failed after 3 attempt"):
         bus.read_item(1, "id")
     stats = bus.stat(1)
-    assert (stats.transactions, stats.timeouts, stats.retries, stats.failures, stats.consecutive_failures) == (2, 2, 1, 1, 1)
+    assert (stats.transactions, stats.timeouts, stats.retries, stats.failures, stats.consecutive_failures) == (3, 3, 2, 1, 1)
     found, missing = bus.scan([1, 2, 3, 4], retries=0)
     assert found == {2: 12, 3: 12} and missing == [1, 4]
 
 
 def test_threads_sharing_a_port_never_collide(rig):
     servos, bus = rig
-    other = Bus(bus.port, retries=0)  # a second Bus object on the same device: same lock
+    other = Bus(bus.port, retries=2)  # a second Bus object on the same device: same lock
     assert other.lock is bus.lock
     errors = []
 

@@ -34,7 +34,7 @@ def test_scan_names_the_servos_and_reports_the_missing(bus, capsys):
     bus.unplug(4)
     assert main(["dynamixel", "scan", "--robot", "jimmy", "--port", bus.path]) == 1
     out = capsys.readouterr().out
-    assert "id   8  AX-12A   neck_tilt" in out and "9 of 10 ids answered" in out
+    assert "id   8  AX-12A    1000000 bps  neck_tilt" in out and "9 of 10 ids answered" in out
     assert "missing: right_shoulder_roll (id 4)" in out
 
 
@@ -54,3 +54,11 @@ def test_a_missing_servo_and_a_missing_port_are_errors_that_say_why(bus, capsys)
     assert "servo id 42: ping failed after 1 attempt(s): There is no status packet!" in capsys.readouterr().err
     assert main(["dynamixel", "scan", "--port", "/dev/ttyUSB_none"]) == 1
     assert "serial devices present" in capsys.readouterr().err
+
+
+def test_scan_finds_servos_at_another_baud_rate(bus, capsys):
+    bus.servo(7).memory[4] = 34  # torso_yaw set to 57600 bps (register 34)
+    assert main(["dynamixel", "scan", "--robot", "jimmy", "--port", bus.path, "--baud", "1000000,57600"]) == 0
+    out = capsys.readouterr().out
+    assert "9 of 10 ids answered" in out and "id   7  AX-12A      57143 bps" not in out
+    assert "id   7  AX-12A      57600 bps  torso_yaw" in out

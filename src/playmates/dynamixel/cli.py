@@ -23,12 +23,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     def common(p: argparse.ArgumentParser) -> None:
         p.add_argument("--port", help="serial device (default: bus.port of --robot, else /dev/ttyUSB0)")
-        p.add_argument("--baud", type=int, help="baud rate (default: the robot's, else 1000000)")
+        p.add_argument("--baud", help="baud rate (default: the robot's, else 1000000); scan also takes "
+                       "a list '1000000,57600' or 'all'")
         p.add_argument("--robot", help="robot name or yaml (hw/<robot>.yaml) for port, baud and names")
         p.add_argument("--retries", type=int, default=1, help="retries per transaction (default 1)")
 
     scan = sub.add_parser("scan", help="ping ids and list the servos that answer",
-                          description="Ping every id in --ids (default: the robot's ids, else 0..253).")
+                          description="Ping every id in --ids (default: the robot's ids, else 0..253). "
+                          "Servos that do not answer at the expected baud rate may be at another: "
+                          "--baud all tries every rate an AX-12A is commonly set to.")
     common(scan)
     scan.add_argument("--ids", help="ids to try: '1-10' or '1,2,5' (default: the robot's, else 0-253)")
     scan.set_defaults(func=_scan)
@@ -56,10 +59,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ports.set_defaults(func=lambda args: print("\n".join(serial_devices()) or "no serial devices found") or 0)
 
 
-def _open(args: argparse.Namespace) -> tuple[Bus, object]:
+#: Baud rates AX-12As are commonly set to (register 1, 3, 4, 7, 9, 16, 34, 103, 207).
+COMMON_BAUDS = (1_000_000, 500_000, 400_000, 250_000, 200_000, 115_200, 57_600, 19_200, 9_600)
+
+
+def _bauds(text: str | None, robot) -> list[int]:
+    if text is None:
+        return [robot.bus["baudrate"] if robot else 1_000_000]
+    if text.strip().lower() == "all":
+        return list(COMMON_BAUDS)
+    try:
+        return [int(b) for b in text.split(",") if b.strip()]
+    except ValueError:
+        raise DynamixelError(f"--baud {text!r}: give a number, a comma-separated list or 'all'") from None
+
+
+def _open(args: argparse.Namespace, baud: int | None = None) -> tuple[Bus, object]:
     robot = load_robot(args.robot) if args.robot else None
     port = args.port or (robot.bus["port"] if robot else "/dev/ttyUSB0")
-    baud = args.baud or (robot.bus["baudrate"] if robot else 1_000_000)
+    if baud is None:
+        bauds = _bauds(args.baud, robot)
+        if len(bauds) != 1:
+            raise DynamixelError("only scan takes several baud rates")
+        baud = bauds[0]
     latency = effective_latency(port, robot.bus["latency_ms"] if robot else 16.0)
     return Bus.open(port, baud, latency_ms=latency, retries=args.retries), robot
 
@@ -89,21 +111,27 @@ def _name(robot, dxl_id: int) -> str:
 
 
 def _scan(args: argparse.Namespace) -> int:
-    bus, robot = _open(args)
-    with bus:
-        ids = _parse_ids(args.ids) if args.ids else (robot.ids if robot else list(range(254)))
-        found, missing = bus.scan(ids, retries=args.retries)
-        for dxl_id, model in found.items():
-            model_name = AX12A.model if model == AX12A.model_number else f"model {model}"
-            print(f"id {dxl_id:3d}  {model_name:8s} {_name(robot, dxl_id)}")
-        print(f"{len(found)} of {len(ids)} ids answered on {bus.port.port_name} at {bus.baudrate} bps")
-        if robot and missing:
-            print("missing: " + ", ".join(f"{_name(robot, i)} (id {i})" for i in missing))
-            return 1
-        if not found:
-            print("nothing answered: check power, baud rate (--baud), the cable, and that no other "
-                  "program has the port open")
-            return 1
+    robot = load_robot(args.robot) if args.robot else None
+    ids = _parse_ids(args.ids) if args.ids else (robot.ids if robot else list(range(254)))
+    bauds = _bauds(args.baud, robot)
+    missing = list(ids)
+    for baud in bauds:
+        bus, robot = _open(args, baud)
+        with bus:
+            found, missing = bus.scan(missing, retries=args.retries)
+            for dxl_id, model in found.items():
+                model_name = AX12A.model if model == AX12A.model_number else f"model {model}"
+                print(f"id {dxl_id:3d}  {model_name:8s} {baud:8d} bps  {_name(robot, dxl_id)}")
+            print(f"{len(found)} of {len(ids)} ids answered on {bus.port.port_name} at {baud} bps")
+        if not missing:
+            break
+    if robot and missing:
+        print("missing: " + ", ".join(f"{_name(robot, i)} (id {i})" for i in missing))
+        return 1
+    if len(missing) == len(ids):
+        print("nothing answered: check power, the baud rate (--baud all tries them all), the cable, "
+              "and that no other program has the port open")
+        return 1
     return 0
 
 

@@ -89,8 +89,8 @@ class Port(PortHandler):
 
 #: Reply wait on a pseudo-terminal (simulated servos): there is no FTDI latency timer, but the
 #: far end is a process that a loaded machine may not schedule within the 4 ms a 1 ms timer
-#: allows; at 10 ms a lost reply costs ~22 ms.
-PTY_LATENCY_MS = 10.0
+#: allows (measured: 2-70 ms at a load of 16 on 2 cores); at 25 ms a lost reply costs ~52 ms.
+PTY_LATENCY_MS = 25.0
 
 
 def effective_latency(path: str, latency_ms: float) -> float:
