@@ -37,6 +37,9 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
             objects = table.wait_for(1, timeout=10)[0]
             frames = jimmy_cam.wait_for(6, timeout=15)
             dark = jenny_cam.wait_for(2, timeout=15)
+            # Fresh, while spinning without pause: a reader left unspun overflows its history.
+            audio.spin_for(0.2)
+            audio.messages.clear()
             chunks = audio.wait_for(40, timeout=15)
             ticks = clock.wait_for(20, timeout=10)
     assert objects.setting == "act50-obj25"
