@@ -111,3 +111,27 @@ def test_driver_receive_path_survives_noise_on_a_real_pty(wire, noise):
     # The next clean exchange works: nothing of the noise is left to confuse it.
     responder.reply = encode_status(1, 0, b"\x21")
     assert bus.read_bytes(1, 43, 1, retries=3) == (0, b"\x21")
+
+
+@pytest.fixture(scope="module")
+def servo_bus():
+    from playmates_sim.servos import VirtualBus
+
+    bus = VirtualBus([1, 2], emulate_timing=False)
+    port = open_port(bus.path, 1_000_000, latency_ms=25.0)
+    yield bus, Bus(port, retries=2)
+    port.closePort()
+    bus.close()
+
+
+@settings(max_examples=60, deadline=timedelta(seconds=10), suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(noise=protocolish)
+def test_virtual_bus_keeps_answering_after_noise_on_the_wire(servo_bus, noise):
+    bus, client = servo_bus
+    with bus.lock:  # fresh servos: the noise may by chance be a valid RESET or id change
+        bus.servos[:] = [VirtualAX12(1), VirtualAX12(2)]
+    client.port.writePort(noise)  # garbage from the host side, e.g. a crashed program
+    # Whatever the noise started, a packet's worth of padding ends it; then the servo answers.
+    client.port.writePort(b"\x00" * 260)
+    assert client.ping(2) == 12
+    assert bus.counters.handler_errors == 0

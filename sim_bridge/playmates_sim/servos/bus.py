@@ -64,6 +64,7 @@ class BusCounters:
     dropped: int = 0
     corrupted: int = 0
     ignored_baud: int = 0
+    handler_errors: int = 0
     decoder_errors: dict[str, int] = field(default_factory=dict)
 
 
@@ -272,7 +273,11 @@ class VirtualBus:
                 continue
             arrived = time.perf_counter()
             for packet in self._decoder.feed(data):
-                self._dispatch(packet, arrived)
+                try:
+                    self._dispatch(packet, arrived)
+                except Exception:  # noqa: BLE001 - one bad packet must not silence the whole bus
+                    self.counters.handler_errors += 1
+                    log.exception("virtual bus %s: packet %r could not be handled", self.path, packet)
 
     def _dispatch(self, packet: Packet, arrived: float) -> None:
         self.counters.packets += 1
