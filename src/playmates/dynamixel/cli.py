@@ -9,7 +9,7 @@ from playmates.dynamixel.control_table import AX12A, baud_from_register
 from playmates.dynamixel.errors import DynamixelError
 from playmates.dynamixel.port import effective_latency, serial_devices
 from playmates.dynamixel.protocol import error_names
-from playmates.dynamixel.robot import load_robot
+from playmates.dynamixel.robot import BAUD_RATES, load_robot
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -59,8 +59,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ports.set_defaults(func=lambda args: print("\n".join(serial_devices()) or "no serial devices found") or 0)
 
 
-#: Baud rates AX-12As are commonly set to (register 1, 3, 4, 7, 9, 16, 34, 103, 207).
-COMMON_BAUDS = (1_000_000, 500_000, 400_000, 250_000, 200_000, 115_200, 57_600, 19_200, 9_600)
+#: The rates an AX-12A can be set to that DynamixelSDK can also open (registers 1, 3, 16, 34, 51, 103, 207).
+COMMON_BAUDS = BAUD_RATES
 
 
 def _bauds(text: str | None, robot) -> list[int]:

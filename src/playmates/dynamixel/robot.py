@@ -22,6 +22,8 @@ HW_DIR = Path(__file__).resolve().parents[3] / "hw"
 #: The joint the camera tilts with; the world and the behaviour node rely on this name.
 NECK_JOINT = "neck_tilt"
 RECOVERY_POLICIES = ("reenable", "stay_off")
+#: Rates the AX-12A reaches (2,000,000 / (n + 1), within 3 %) that DynamixelSDK can also set.
+BAUD_RATES = (1_000_000, 500_000, 115_200, 57_600, 38_400, 19_200, 9_600)
 HALF_RANGE = POSITION_RANGE_RAD / 2.0
 
 
@@ -191,8 +193,9 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
     bus = c.get(raw, "bus", "", dict) or {}
     c.get(bus, "port", "bus", str)
     baud = c.get(bus, "baudrate", "bus", int)
-    if baud is not None and baud not in (9600, 57600, 115200, 200000, 250000, 400000, 500000, 1000000):
-        c.fail("bus.baudrate", f"{baud} is not an AX-12A baud rate (1000000, 500000, 115200, 57600, 9600)")
+    if baud is not None and baud not in BAUD_RATES:
+        c.fail("bus.baudrate", f"{baud} is not a rate both the AX-12A and DynamixelSDK can use: "
+               f"{', '.join(map(str, BAUD_RATES))}")
     c.positive(bus, "latency_ms", "bus", default=16.0)
     retries = c.get(bus, "retries", "bus", int, default=2)
     if retries is not None and not 0 <= retries <= 10:
