@@ -23,6 +23,15 @@ def test_topic_list_node_list_and_info_see_a_namespaced_talker():
         with start_tool("topic", "info", "/jimmy/chatter") as info:
             assert info.wait_exit(30) == 0
         assert info.stdout_lines[:3] == ["Type: std_msgs/msg/String", "Publisher count: 1", "Subscription count: 0"]
+        with TopicListener("/jimmy/chatter", "std_msgs/msg/String") as sub:
+            sub.wait_for_publishers(1)
+            with start_tool("topic", "info", "-v", "/jimmy/chatter") as verbose:
+                assert verbose.wait_exit(30) == 0
+    out = verbose.stdout_lines
+    assert "Publisher count: 1" in out and "Subscription count: 1" in out
+    assert "Node name: talker" in out and "Node namespace: /jimmy" in out and "Endpoint type: PUBLISHER" in out
+    assert "  Reliability: RELIABLE" in out and "  History (Depth): KEEP_LAST (10)" in out
+    assert any(line.startswith("Topic type hash: RIHS01_df668c74") for line in out)
 
 
 def test_echo_once_prints_yaml_like_ros2_and_picks_transient_local():

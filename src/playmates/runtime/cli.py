@@ -148,26 +148,25 @@ def _topic_info(args: argparse.Namespace) -> int:
     finally:
         tool.close()
     print(f"Type: {', '.join(topics[topic])}")
+    if args.verbose:
+        print()
     print(f"Publisher count: {len(pubs)}")
+    if args.verbose:
+        print()
+        for ep in pubs:
+            print(ep)
+            print()
     print(f"Subscription count: {len(subs)}")
     if args.verbose:
-        for kind, eps in (("PUBLISHER", pubs), ("SUBSCRIPTION", subs)):
-            for ep in eps:
-                print()
-                print(f"Node name: {ep['node_name']}")
-                print(f"Node namespace: {ep['node_namespace']}")
-                print(f"Topic type: {ep['topic_type']}")
-                print(f"Endpoint type: {kind}")
-                print(f"GID: {'.'.join(f'{b:02x}' for b in ep['endpoint_gid'])}")
-                print(f"QoS profile: {ep['qos']}")
+        for ep in subs:
+            print()
+            print(ep)
     return 0
 
 
 # ---------------------------------------------------------------------- echo
 def _choose_echo_qos(tool: _Tool, topic: str, args: argparse.Namespace) -> Any:
     """ros2 topic echo's choice: sensor_data, upgraded when every publisher offers more."""
-    from cyclonedds.core import Policy
-
     from playmates.runtime import qos
 
     profile = _profile_from_args(args, "sensor_data")
@@ -176,12 +175,9 @@ def _choose_echo_qos(tool: _Tool, topic: str, args: argparse.Namespace) -> Any:
     pubs = tool.node.get_publishers_info_by_topic(topic)
     if not pubs:
         return profile
-    def has(ep: dict[str, Any], policy: Any) -> bool:
-        q = ep["qos"]
-        return any(p == policy or type(p) is type(policy) for p in (q or []))
-    if all(has(ep, Policy.Reliability.Reliable(max_blocking_time=0)) for ep in pubs):
+    if all(ep.qos_profile.reliability == qos.ReliabilityPolicy.RELIABLE for ep in pubs):
         profile.reliability = qos.ReliabilityPolicy.RELIABLE
-    if all(has(ep, Policy.Durability.TransientLocal) for ep in pubs):
+    if all(ep.qos_profile.durability == qos.DurabilityPolicy.TRANSIENT_LOCAL for ep in pubs):
         profile.durability = qos.DurabilityPolicy.TRANSIENT_LOCAL
     return profile
 

@@ -42,6 +42,79 @@ def demangle_type(dds_type: str) -> str:
     return dds_type
 
 
+class TopicEndpointInfo:
+    """rclpy.topic_endpoint_info.TopicEndpointInfo: one reader or writer of a topic."""
+
+    def __init__(self, node_name: str, node_namespace: str, topic_type: str, endpoint_type: str, endpoint_gid: bytes, qos_profile: Any, topic_type_hash: str = "") -> None:
+        self.node_name = node_name
+        self.node_namespace = node_namespace
+        self.topic_type = topic_type
+        self.topic_type_hash = topic_type_hash
+        self.endpoint_type = endpoint_type
+        self.endpoint_gid = list(endpoint_gid)
+        self.qos_profile = qos_profile
+
+    def __str__(self) -> str:
+        q = self.qos_profile
+        gid = ".".join(f"{b:02x}" for b in self.endpoint_gid)
+        lines = [
+            f"Node name: {self.node_name}",
+            f"Node namespace: {self.node_namespace}",
+            f"Topic type: {self.topic_type}",
+            f"Topic type hash: {self.topic_type_hash or 'INVALID'}",
+            f"Endpoint type: {self.endpoint_type}",
+            f"GID: {gid}",
+            "QoS profile:",
+            f"  Reliability: {q.reliability.name}",
+            f"  History (Depth): {q.history.name} ({q.depth})",
+            f"  Durability: {q.durability.name}",
+            f"  Lifespan: {_duration_text(q.lifespan)}",
+            f"  Deadline: {_duration_text(q.deadline)}",
+            f"  Liveliness: {q.liveliness.name}",
+            f"  Liveliness lease duration: {_duration_text(q.liveliness_lease_duration)}",
+        ]
+        return "\n".join(lines)
+
+
+def _duration_text(d: Any) -> str:
+    return "Infinite" if d.nanoseconds in (0, 2**63 - 1) or d.nanoseconds >= 2**62 else f"{d.nanoseconds} nanoseconds"
+
+
+def profile_from_dds(qos: Any) -> Any:
+    """A QoSProfile read back from a discovered endpoint's DDS QoS."""
+    from cyclonedds.core import Policy
+
+    from playmates.runtime.duration import Duration
+    from playmates.runtime.qos import LivelinessPolicy
+
+    profile = QoSProfile(depth=1)
+    for p in list(qos or []):
+        name = type(p).__name__
+        if isinstance(p, Policy.History.KeepLast):
+            profile.history, profile.depth = HistoryPolicy.KEEP_LAST, p.depth
+        elif name.endswith("KeepAll"):
+            profile.history, profile.depth = HistoryPolicy.KEEP_ALL, 0
+        elif isinstance(p, Policy.Reliability.Reliable):
+            profile.reliability = ReliabilityPolicy.RELIABLE
+        elif name.endswith("BestEffort"):
+            profile.reliability = ReliabilityPolicy.BEST_EFFORT
+        elif name.endswith("TransientLocal"):
+            profile.durability = DurabilityPolicy.TRANSIENT_LOCAL
+        elif name.endswith("Volatile"):
+            profile.durability = DurabilityPolicy.VOLATILE
+        elif isinstance(p, Policy.Lifespan):
+            profile.lifespan = Duration(nanoseconds=min(p.lifespan, 2**63 - 1))
+        elif isinstance(p, Policy.Deadline):
+            profile.deadline = Duration(nanoseconds=min(p.deadline, 2**63 - 1))
+        elif isinstance(p, Policy.Liveliness.Automatic):
+            profile.liveliness = LivelinessPolicy.AUTOMATIC
+            profile.liveliness_lease_duration = Duration(nanoseconds=min(p.lease_duration, 2**63 - 1))
+        elif isinstance(p, Policy.Liveliness.ManualByTopic):
+            profile.liveliness = LivelinessPolicy.MANUAL_BY_TOPIC
+            profile.liveliness_lease_duration = Duration(nanoseconds=min(p.lease_duration, 2**63 - 1))
+    return profile
+
+
 class Graph:
     """Local node bookkeeping, its announcement, and queries of the remote graph."""
 
@@ -183,6 +256,42 @@ class Graph:
             if name and ep.key.bytes in gids:
                 found.setdefault(name, set()).add(demangle_type(ep.type_name))
         return sorted((k, sorted(v)) for k, v in found.items())
+
+    def owner_of(self, gid: bytes) -> tuple[str, str]:
+        """(namespace, name) of the node owning an endpoint, or rmw's unknown markers."""
+        for (ns, name), entry in self.local.items():
+            if gid in entry["readers"] or gid in entry["writers"]:
+                return ns, name
+        for (ns, name), kinds in self.remote_gids.items():
+            if any(gid in gids for gids in kinds.values()):
+                return ns, name
+        return "_NODE_NAMESPACE_UNKNOWN_", "_NODE_NAME_UNKNOWN_"
+
+    def endpoint_infos(self, kind: str, dds_name: str) -> list[TopicEndpointInfo]:
+        with self.lock:
+            self._update_remote()
+        out = []
+        for ep in self.endpoints(kind):
+            if ep.topic_name != dds_name:
+                continue
+            ns, name = self.owner_of(ep.key.bytes)
+            type_hash = ""
+            try:
+                from cyclonedds.core import Policy
+
+                text = ep.qos[Policy.Userdata].data.decode()
+                if text.startswith("typehash="):
+                    type_hash = text[len("typehash="):].rstrip(";\x00")
+            except Exception:  # noqa: BLE001  (no or foreign USER_DATA: hash unknown, as in rmw)
+                pass
+            out.append(
+                TopicEndpointInfo(
+                    name, ns, demangle_type(ep.type_name),
+                    "PUBLISHER" if kind == "publication" else "SUBSCRIPTION",
+                    ep.key.bytes, profile_from_dds(ep.qos), type_hash,
+                )
+            )
+        return out
 
     def count(self, kind: str, dds_name: str) -> int:
         return sum(1 for ep in self.endpoints(kind) if ep.topic_name == dds_name)

@@ -715,20 +715,8 @@ class Node:
         return self._info_by_topic(topic_name, no_mangle, "subscription")
 
     def _info_by_topic(self, topic_name: str, no_mangle: bool, kind: str) -> list[Any]:
-        from playmates.runtime.graph import demangle_type
-
         dds_name = topic_name if no_mangle else "rt" + self.resolve_topic_name(topic_name)
-        return [
-            {
-                "node_name": "_NODE_NAME_UNKNOWN_",
-                "node_namespace": "_NODE_NAMESPACE_UNKNOWN_",
-                "topic_type": demangle_type(ep.type_name),
-                "endpoint_gid": ep.key.bytes,
-                "qos": ep.qos,
-            }
-            for ep in self._context.graph.endpoints(kind)
-            if ep.topic_name == dds_name
-        ]
+        return self._context.graph.endpoint_infos(kind, dds_name)
 
     def wait_for_node(self, fully_qualified_node_name: str, timeout: float) -> bool:
         fq = fully_qualified_node_name if fully_qualified_node_name.startswith("/") else "/" + fully_qualified_node_name
