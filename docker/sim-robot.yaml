@@ -20,7 +20,7 @@ arguments:
   seed: {default: 1, description: seed of the robot's choices}
   port: {default: /dev/ttyUSB0, description: the bridged Dynamixel bus}
   state_dir: {default: /var/lib/playmates, description: where the journal and the session file live}
-  fresh: {default: true, description: start a new session (false resumes the one in state_dir)}
+  fresh: {default: true, description: "start a new session (false resumes the one in state_dir)"}
 nodes:
   - namespace: ${robot}
     nodes:
@@ -42,6 +42,8 @@ nodes:
              partner_behaviour: "${partner_behaviour}", environment: "${environment}",
              partner: "${partner}", first: "${first}", budget: "${budget}", seed: "${seed}",
              use_sim_time: true, state_file: "${state_dir}/${robot}-behaviour.json", fresh: "${fresh}"}
+        respawn: true          # killed mid-session, it resumes from its session file
+        respawn_delay: 1.0
       - executable: partner_relay
         parameters:
           - {partner: "${partner}", use_sim_time: true}
@@ -49,3 +51,5 @@ nodes:
         parameters:
           - {robot: "${robot}", batch: "${batch}", evaluate: true, use_sim_time: true,
              journal: "${state_dir}/${robot}-journal.jsonl", fresh: "${fresh}"}
+        respawn: true          # killed mid-session, it resumes from its journal
+        respawn_delay: 1.0
