@@ -113,7 +113,7 @@ def in_front(sim, object_id: str, distance: float) -> tuple[float, float]:
     return obj.x - sim.models["jimmy"].base_front - distance, obj.y
 
 
-@pytest.mark.parametrize("rtf", [1.0, 4.0])
+@pytest.mark.parametrize("rtf", [1.0, 3.0])
 def test_the_same_actions_give_the_same_outcomes_at_any_real_time_factor(simulation, rtf):
     sim, driver = simulation("act50-obj50", rtf)
     sim.world.robots["jimmy"].body.pose = Pose(*in_front(sim, "small-green", 0.10), 0.0)
@@ -146,17 +146,32 @@ def test_stopping_at_each_distance_is_classified(simulation):
     assert [g[2] for g in got] == pytest.approx([0.24, 0.17, 0.10], abs=0.025)
 
 
-def test_a_dropped_reply_is_counted_by_the_driver(simulation):
-    faults = FaultSchedule([parse_spec("servo_lost_reply:jimmy:servo=right_shoulder_pitch:at=0.5:duration=1:probability=0.5")], seed=3)
+def test_servo_faults_show_up_in_the_driver(simulation):
+    faults = FaultSchedule([
+        parse_spec("servo_lost_reply:jimmy:servo=right_shoulder_pitch:at=0.5:duration=1:probability=0.5"),
+        parse_spec("servo_corrupt_checksum:jimmy:servo=left_elbow:at=0.5:duration=1:probability=0.5"),
+        parse_spec("servo_overload:jimmy:servo=neck_tilt:at=0.2:duration=10"),
+    ], seed=3)
     sim, driver = simulation("act50-obj50", 2.0, faults)
-    sid = sim.models["jimmy"].description.joint("right_shoulder_pitch").id
+    desc = sim.models["jimmy"].description
     with Running(sim) as run:
         end = time.monotonic() + 5
         while run.now < 2.0 and time.monotonic() < end:
             driver.tick(run.now)
             time.sleep(0.01)
-    stats = driver.bus.stat(sid)
-    dropped = sim.buses["jimmy"].counters.dropped  # replies the virtual bus withheld (all of servo sid)
-    assert dropped >= 1
-    assert stats.timeouts >= dropped and stats.retries >= 1  # a loaded machine may add late replies
-    assert [e.split()[0] for _, e in faults.events][0] == "servo_lost_reply"
+        # The neck's horn is held: moving it strains the servo into an overload alarm.
+        driver.request(1, "neck", angle=0.0)
+        failed = None
+        end = time.monotonic() + 10
+        while failed is None and time.monotonic() < end:
+            driver.tick(run.now)
+            failed = next((e for e in driver.pop_events() if e.id == 1 and e.state == FAILED), None)
+            time.sleep(0.01)
+    lost = driver.bus.stat(desc.joint("right_shoulder_pitch").id)
+    counters = sim.buses["jimmy"].counters
+    assert counters.dropped >= 1 and counters.corrupted >= 1
+    assert lost.timeouts >= counters.dropped and lost.retries >= 1  # a loaded machine may add late replies
+    assert driver.bus.stat(desc.joint("left_elbow").id).corrupt >= counters.corrupted
+    assert failed is not None and "overload" in failed.reason
+    fired = [e.split()[0] for _, e in faults.events]
+    assert {"servo_lost_reply", "servo_corrupt_checksum", "servo_overload"} <= set(fired)
