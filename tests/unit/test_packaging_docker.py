@@ -207,14 +207,21 @@ def test_files_the_image_needs_are_in_the_context():
 
 def test_symlinks_copied_into_the_image_point_inside_the_context():
     # COPY keeps a symlink as a link; it only works in the image if its target was copied too.
-    for link in ROOT.rglob("*"):
-        rel = link.relative_to(ROOT).as_posix()
-        if not link.is_symlink() or ignored(rel):
-            continue
-        target = link.resolve()
-        assert target.is_relative_to(ROOT), f"{rel} points outside the repository"
-        assert not ignored(target.relative_to(ROOT).as_posix()), f"{rel} points at an ignored path"
-    assert (ROOT / "ros_ws/src/playmates_msgs/msg").is_symlink()
+    import os
+
+    links = []
+    for folder, dirs, files in os.walk(ROOT):  # not into ignored folders (.git, .venv, ...)
+        here = Path(folder)
+        dirs[:] = [d for d in dirs if not ignored((here / d).relative_to(ROOT).as_posix())]
+        for name in dirs + files:
+            path = here / name
+            rel = path.relative_to(ROOT).as_posix()
+            if path.is_symlink() and not ignored(rel):
+                links.append(rel)
+                target = path.resolve()
+                assert target.is_relative_to(ROOT), f"{rel} points outside the repository"
+                assert not ignored(target.relative_to(ROOT).as_posix()), f"{rel} points at an ignored path"
+    assert {"ros_ws/src/playmates_msgs/msg", "ros_ws/src/playmates_ros/hw"} <= set(links)
 
 
 def test_every_dependency_of_the_core_reaches_the_image():
