@@ -19,7 +19,6 @@ import tomllib
 from functools import cache
 from pathlib import Path
 
-import dockerfile
 import pytest
 import yaml
 from catkin_pkg.package import parse_package
@@ -61,6 +60,10 @@ def tool(name: str) -> str:
 
 @cache
 def instructions() -> tuple:
+    try:
+        import dockerfile  # Docker's own Go parser, as a Python extension
+    except ImportError:
+        pytest.fail("the Dockerfile parser is missing: pip install dockerfile (a dev dependency)")
     return dockerfile.parse_file(str(DOCKERFILE))
 
 
