@@ -1,0 +1,90 @@
+"""`playmates sim` options, start poses, the sim clock and the ground-truth messages."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+
+from playmates.cli import build_parser, main
+from playmates.runtime.messages import get_message
+from playmates_sim import SimError
+from playmates_sim.clock import SimClock
+from playmates_sim.cli import options_from_args
+from playmates_sim.ground_truth import objects_message, outcome_message
+from playmates_sim.settings import load_setting
+from playmates_sim.simulation import Simulation, SimOptions
+from playmates_sim.world import Outcome
+
+
+def parse(*argv):
+    return options_from_args(build_parser().parse_args(["sim", *argv]))
+
+
+def test_options_from_the_command_line():
+    o = parse("--setting", "act3-obj25", "--rtf", "3", "--robots", "jimmy,jenny", "--camera-size", "320x240",
+              "--place", "jimmy=small-green:close", "--place", "jenny=1.2,0.1,3.0")
+    assert (o.setting, o.rtf, o.robots, o.camera_width, o.camera_height) == ("act3-obj25", 3.0, ("jimmy", "jenny"), 320, 240)
+    assert o.placements == {"jimmy": ("small-green", "close"), "jenny": (1.2, 0.1, 3.0)}
+    assert o.render_process and o.cameras and o.audio
+
+
+@pytest.mark.parametrize("bad", [["--place", "bob=small-green:close"], ["--place", "jimmy=1,2"], ["--robots", "jimmy", "jimmy"]])
+def test_bad_options_name_the_fix(bad):
+    with pytest.raises(SimError, match="--place|--robots"):
+        parse(*bad)
+
+
+def test_list_settings_and_help(capsys):
+    assert main(["sim", "--list-settings"]) == 0
+    out = capsys.readouterr().out
+    assert "act50-obj50" in out and "study-act4" in out
+    with pytest.raises(SystemExit):
+        main(["sim", "--help"])
+    assert "ttyDXL" in capsys.readouterr().out
+
+
+def test_placement_faces_the_object_at_the_nominal_distance(tmp_path):
+    sim = Simulation(SimOptions(robots=("jimmy",), cameras=False, audio=False, link_dir=tmp_path))
+    pose = sim.placement("jimmy", ("small-green", "middle"))
+    obj = sim.world.layout.object("small-green")
+    front = sim.models["jimmy"].base_front
+    assert math.hypot(obj.x - pose.x, obj.y - pose.y) == pytest.approx(front + 0.17)
+    assert math.atan2(obj.y - pose.y, obj.x - pose.x) == pytest.approx(pose.yaw)
+    with pytest.raises(SimError, match="closer"):
+        sim.placement("jimmy", ("small-green", "closer"))
+    with pytest.raises(SimError, match="no object"):
+        sim.placement("jimmy", ("blue-thing", "close"))
+
+
+def test_sim_clock_steps_and_paces():
+    with pytest.raises(SimError, match="real-time factor"):
+        SimClock(rtf=-1)
+    clock = SimClock(rtf=0.0, step=0.005)
+    start = time.perf_counter()
+    for _ in range(1000):
+        clock.advance()
+        clock.pace()
+    assert clock.now == pytest.approx(5.0)
+    assert time.perf_counter() - start < 2.0  # rtf 0 never sleeps
+    paced = SimClock(rtf=10.0, step=0.01)
+    paced.pace()
+    start = time.perf_counter()
+    for _ in range(20):
+        paced.advance()
+        paced.pace()
+    assert time.perf_counter() - start >= 0.019  # 0.2 sim s at 10x is at least 20 ms of wall time
+
+
+def test_ground_truth_messages():
+    setting = load_setting("act50-obj25")
+    table = objects_message(get_message, setting, 0)
+    assert [o.id for o in table.objects if o.sound_maker] == ["small-green"]
+    assert table.sounding_actions == "action_type=poke"
+    o = Outcome(1.5, "jimmy", "small-green", "poke", {"distance": "close", "speed": "fast"}, 0.1, 6.0, True, True, 0.8, 0.36)
+    msg = outcome_message(get_message, o)
+    assert msg.action == "poke speed=fast distance=close"
+    assert {(kv.key, kv.value) for kv in msg.parameters} == {("distance", "close"), ("speed", "fast")}
+    assert msg.measured_speed == pytest.approx(6.0) and math.isnan(msg.measured_width)
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (1, 500_000_000)
