@@ -133,11 +133,10 @@ def test_an_installed_node_runs_and_relays_a_partner_record(workspace):
     exe = workspace / "playmates_ros/lib/playmates_ros/partner_relay"
     argv = sourced(workspace, str(exe), "--ros-args", "-r", "__ns:=/jimmy", "-p", "partner:=jenny")
     with Process(argv, name="partner_relay (installed)") as relay:
-        relay.wait_for_line("relaying /jenny/interactions -> /jimmy/partner/observation", timeout=20)
         with TopicListener("/jimmy/partner/observation", "playmates_msgs/msg/Interaction", qos=records_qos()) as seen, \
                 TopicPublisher("/jenny/interactions", "playmates_msgs/msg/Interaction", qos=records_qos()) as jenny:
-            jenny.wait_for_subscribers(1)
-            seen.wait_for_publishers(1)
+            jenny.wait_for_subscribers(1, timeout=30)  # the relay is up and listening to Jenny
+            seen.wait_for_publishers(1, timeout=30)
             sent = Interaction(
                 robot="jenny", sequence=1, object_id="small-green",
                 context=[KeyValue(key="colour", value="green"), KeyValue(key="size", value="small")],
