@@ -110,11 +110,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--reps", type=int, default=200)
     ap.add_argument("--reference-reps", type=int, default=None,
-                    help="repetitions the reference plays (default: --reps)")
+                    help="repetitions the reference plays (default: --reps; 0: fast path only)")
     ap.add_argument("--processes", type=int, default=2)
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
-    ref_reps = args.reference_reps or args.reps
+    ref_reps = args.reps if args.reference_reps is None else args.reference_reps
 
     study = Study(suite.EXPERIMENTS, ("table6", "text"), args.reps, args.seed, args.processes,
                   progress=True)
@@ -131,6 +131,9 @@ def main(argv=None) -> int:
     fast_s, fast_cpu = time.perf_counter() - t, cpu() - c
     print(f"fast path:      {fast_s:7.1f} s wall, {fast_cpu:7.1f} s CPU")
 
+    if ref_reps == 0:
+        print("reference loop: skipped (--reference-reps 0)")
+        return 0
     t, c = time.perf_counter(), cpu()
     ref, ref_sys = reference(conditions, args.seed, ref_reps, args.processes)
     ref_s, ref_cpu = time.perf_counter() - t, cpu() - c
