@@ -89,8 +89,9 @@ class Port(PortHandler):
 
 #: Reply wait on a pseudo-terminal (simulated servos): there is no FTDI latency timer, but the
 #: far end is a process that a loaded machine may not schedule within the 4 ms a 1 ms timer
-#: allows (measured: 2-70 ms at a load of 16 on 2 cores); at 25 ms a lost reply costs ~52 ms.
-PTY_LATENCY_MS = 25.0
+#: allows (measured: mostly under 10 ms, up to 70 ms, at a load of 16 on 2 cores); at 15 ms a
+#: lost reply costs ~32 ms, a compromise between spurious timeouts and the cost of real ones.
+PTY_LATENCY_MS = 15.0
 
 
 def effective_latency(path: str, latency_ms: float) -> float:

@@ -5,7 +5,7 @@ joint_states (sensor_msgs/JointState, rad), arm/status (playmates_msgs/ArmStatus
 (nav_msgs/Odometry, dead reckoning from the wheels' present speeds) and /diagnostics
 (diagnostic_msgs/DiagnosticArray, one status per servo). Parameters: ``robot`` (hw/<robot>.yaml
 or a path), ``port`` (overrides the yaml's bus.port: a /dev/ttyUSB* device or the simulated
-pty), ``latency_ms`` (0: the yaml's, at least 25 on a pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``,
+pty), ``latency_ms`` (0: the yaml's, at least 15 on a pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``,
 ``base_frame``. All servo work happens in the control timer.
 """
 
