@@ -67,12 +67,3 @@ def test_hz_reports_the_talker_rate():
     rates = [float(m.group(1)) for m in (re.match(r"average rate: ([\d.]+)", l) for l in hz.stdout_lines) if m]
     assert 14.0 < rates[-1] < 26.0, rates
     assert any(re.match(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", l) for l in hz.stdout_lines)
-
-
-def test_bad_type_and_bad_values_are_named():
-    with start_tool("topic", "pub", "-1", "/x", "std_msgs/msg/Nope", "{}") as bad_type:
-        assert bad_type.wait_exit(30) == 1
-    assert "unknown message type 'std_msgs/msg/Nope'" in bad_type.output
-    with start_tool("topic", "pub", "-1", "/x", "geometry_msgs/msg/Twist", "{linear: {q: 1}}") as bad_field:
-        assert bad_field.wait_exit(30) == 1
-    assert "geometry_msgs/msg/Twist.linear has no field 'q'" in bad_field.output

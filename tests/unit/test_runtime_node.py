@@ -53,7 +53,7 @@ def test_parameters_declare_override_and_types(context):
     with pytest.raises(ParameterUninitializedException, match="-p port:="):
         node.get_parameter("port")
     with pytest.raises(InvalidParameterTypeException, match="DOUBLE"):
-        Node("other", context=context, cli_args=["-p", "rate:=10"]).declare_parameter("rate", 1.0)
+        Node("other", context=context, cli_args=["--ros-args", "-p", "rate:=10"]).declare_parameter("rate", 1.0)
     got = node.declare_parameters("limits", [("speed", 1.5), ("names", ["a", "b"])])
     assert [p.name for p in got] == ["limits.speed", "limits.names"]
     assert node.get_parameters_by_prefix("limits")["speed"].value == 1.5
@@ -82,7 +82,7 @@ def test_set_parameters_results_callbacks_and_rejection_keeps_old_values(context
 
 
 def test_names_namespaces_remaps_and_logger(context):
-    node = Node("talker", context=context, cli_args=["-r", "__ns:=/jimmy", "-r", "cam:=camera/image_raw"])
+    node = Node("talker", context=context, cli_args=["--ros-args", "-r", "__ns:=/jimmy", "-r", "cam:=camera/image_raw"])
     assert node.get_fully_qualified_name() == "/jimmy/talker"
     assert node.get_logger().name == "jimmy.talker"
     assert node.resolve_topic_name("chatter") == "/talk"  # node-targeted global rule
@@ -166,6 +166,12 @@ def test_use_sim_time_set_at_runtime_freezes_clock_at_zero_until_clock_arrives(c
     assert node.count_subscribers("/clock") >= 0 and any(s.topic_name == "/clock" for s in node.subscriptions)
     node.set_parameters([Parameter("use_sim_time", value=False)])
     assert not node.get_clock().ros_time_is_active and node.get_clock().now().nanoseconds > 0
+
+
+def test_cli_args_outside_ros_args_are_ignored_like_rcl_with_a_warning(context, capfd):
+    node = Node("plain", context=context, cli_args=["-r", "__ns:=/elsewhere"])
+    assert node.get_namespace() == "/"
+    assert "not inside a --ros-args section" in capfd.readouterr().err
 
 
 def test_shutdown_stops_spinning_and_creation(context):

@@ -57,7 +57,10 @@ class Context:
         with self._lock:
             if self._ok:
                 raise RuntimeError("Context.init() must only be called once")
-            self._args = arguments_mod.parse(args)
+            import sys
+
+            # rclpy reads sys.argv when no args are given.
+            self._args = arguments_mod.parse(sys.argv if args is None else args)
             self._domain_id = domain_id_from_env() if domain_id is None else int(domain_id)
             if self._args.default_log_level is not None:
                 from playmates.runtime import rcutils_logger

@@ -111,7 +111,13 @@ class Node:
         if not self._context.ok():
             raise NotInitializedException("Node()")
         _validate_node_name(node_name)
-        local = arguments_mod.parse(["--ros-args", *cli_args] if cli_args and "--ros-args" not in cli_args else cli_args)
+        local = arguments_mod.parse(cli_args)
+        if local.unparsed and "--ros-args" not in (cli_args or []):
+            # rcl ignores arguments outside --ros-args; say so instead of ignoring them silently.
+            RcutilsLogger(node_name).warning(
+                f"cli_args {local.unparsed} are not inside a --ros-args section and are ignored "
+                "(as rclpy does); write cli_args=['--ros-args', ...]"
+            )
         self._arg_sets = [local] + ([self._context.arguments] if use_global_arguments else [])
         original_name = node_name
         for args in reversed(self._arg_sets):  # local wins: applied last
