@@ -46,8 +46,12 @@ def test_uint8_data_accepts_bytes_and_numpy_without_copying_per_element():
     for value in (frame, frame.tobytes(), bytearray(frame.tobytes()), memoryview(frame.tobytes())):
         img = Image(height=480, width=640, encoding="bgr8", step=1920, data=value)
         assert img.data.dtype == np.uint8 and img.data.size == frame.size
-    back = deserialize(serialize(img), "sensor_msgs/msg/Image")
+    back = deserialize(bytes(serialize(img)), "sensor_msgs/msg/Image")
     assert np.array_equal(back.data, frame) and back == img
+    # Writable like rclpy's arrays: drawing into a received frame must work.
+    view = np.frombuffer(back.data, np.uint8).reshape(480, 640, 3)
+    view[0, 0] = 7
+    assert back.data[0] == 7
 
 
 @pytest.mark.parametrize(

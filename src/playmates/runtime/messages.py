@@ -512,6 +512,10 @@ def serialize(msg: Message) -> bytearray:
 
 def deserialize(data: bytes | bytearray | memoryview, typename: str) -> Message:
     """A message from CDR bytes; raises DdsRuntimeError naming the type when they do not fit."""
+    if not isinstance(data, memoryview) or data.readonly:
+        # A private writable copy: numeric arrays are views into it, and rclpy's arrays are
+        # mutable too (cv2 drawing into np.frombuffer(msg.data) must work here as on the robots).
+        data = memoryview(bytearray(data))
     try:
         return _REGISTRY.store.deserialize_cdr(data, typename)  # type: ignore[return-value]
     except Exception as exc:  # rosbags raises SerdeError, struct.error, IndexError, ...
