@@ -132,12 +132,8 @@ class Graph:
             durability=DurabilityPolicy.TRANSIENT_LOCAL,
         )
         self.writer = RawWriter(topics, DISCOVERY_TOPIC, DISCOVERY_TYPE, profile)
-        reader_profile = QoSProfile(
-            history=HistoryPolicy.KEEP_ALL,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
-        self.reader = RawReader(topics, DISCOVERY_TOPIC, DISCOVERY_TYPE, reader_profile, ignore_local=True)
+        self._topics = topics
+        self._reader: RawReader | None = None
         self._builtin: dict[str, BuiltinDataReader] = {}
         self._conditions: dict[str, ReadCondition] = {}
         self.PEI = messages.get_message(DISCOVERY_TYPE)
@@ -205,6 +201,23 @@ class Graph:
                 self._builtin[which] = reader
                 self._conditions[which] = ReadCondition(reader, _ALIVE)
             return list(reader.read(N=100000, condition=self._conditions[which]))
+
+    @property
+    def reader(self) -> RawReader:
+        """The ros_discovery_info reader, made on the first node query (most nodes never ask).
+
+        rmw reads KEEP_ALL from a listener thread; we read only when asked, so the queue is
+        bounded instead (each peer's writer keeps its latest sample for late joiners anyway).
+        """
+        if self._reader is None:
+            profile = QoSProfile(
+                history=HistoryPolicy.KEEP_LAST,
+                depth=1000,
+                reliability=ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL,
+            )
+            self._reader = RawReader(self._topics, DISCOVERY_TOPIC, DISCOVERY_TYPE, profile, ignore_local=True)
+        return self._reader
 
     def _update_remote(self) -> None:
         for data, _info in self.reader.take(1000):
