@@ -276,11 +276,15 @@ def test_one_learner_interaction_on_simulated_hardware_matches_what_the_world_me
                     assert time.monotonic() < deadline, behaviour.output[-3000:]
                     for listener in (states, records, truth):
                         listener.spin_for(0.02)
-                assert states.messages[-1].state == "done", [(s.state, s.failure, s.detail) for s in states.messages]
+                story = "\n".join([f"{s.state} {s.failure} {s.detail}" for s in states.messages]
+                                  + dxl.lines[-10:] + sim.lines[-10:])
+                assert states.messages[-1].state == "done", story
                 truth.spin_for(0.5)
                 records.spin_for(0.2)
     record = records.messages[0]
-    [measured] = [t for t in truth.messages if t.robot == "jimmy"]
+    measured = [t for t in truth.messages if t.robot == "jimmy"]
+    assert len(measured) == 1, f"the world measured {len(measured)} actions of jimmy:\n{story}"
+    [measured] = measured
     params = {kv.key: kv.value for kv in record.parameters}
     assert (record.object_id, record.action_type) == (measured.object_id, measured.action_type) == ("small-green", "poke")
     assert params == {kv.key: kv.value for kv in measured.parameters} == {"speed": "fast", "distance": "middle"}
