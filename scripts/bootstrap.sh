@@ -5,18 +5,20 @@ set -euo pipefail
 top="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$top"
 
-# System libraries: PortAudio for sounddevice, espeak-ng for the speech distractors of the
-# sound-detector corpus. Only installed when missing and when we may.
+# System packages: PortAudio for sounddevice, espeak-ng for the speech distractors of the
+# sound-detector corpus, socat for the docker servo-bus bridge and its test. Only installed
+# when missing and when we may.
 need=()
 ldconfig -p 2>/dev/null | grep -q libportaudio.so || need+=(libportaudio2)
 command -v espeak-ng >/dev/null 2>&1 || need+=(espeak-ng)
+command -v socat >/dev/null 2>&1 || need+=(socat)
 if [ ${#need[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "bootstrap: installing ${need[*]} with apt-get"
     (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}") >/dev/null \
-      || echo "bootstrap: warning: could not install ${need[*]}; the microphone driver and speech corpus need them"
+      || echo "bootstrap: warning: could not install ${need[*]}; the microphone driver, speech corpus and servo bridge need them"
   else
-    echo "bootstrap: note: ${need[*]} missing; install them (apt-get install ${need[*]}) for the microphone driver and speech corpus"
+    echo "bootstrap: note: ${need[*]} missing; install them (apt-get install ${need[*]}) for the microphone driver, speech corpus and servo bridge"
   fi
 fi
 
