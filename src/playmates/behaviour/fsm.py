@@ -22,7 +22,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from playmates.behaviour import BehaviourError
-from playmates.behaviour.navigation import Adjustment, GoToPose, Limits, Standoff, map_distance, target_blob
+from playmates.behaviour.localisation import Fix, Localisation, Rejection, compose, corrected_origin, estimate, inverse
+from playmates.behaviour.navigation import Adjustment, GoToPose, Limits, Standoff, map_distance, target_blob, wrap
 from playmates.behaviour.persistence import SessionStore
 from playmates.behaviour.places import Playground
 from playmates.behaviour.roles import Choice, Role, Saliencies
@@ -113,6 +114,8 @@ class Settings:
     limits: Limits = field(default_factory=Limits)
     standoff: Standoff = field(default_factory=Standoff)
     adjustment: Adjustment = field(default_factory=Adjustment)
+    # Re-localising from the objects while standing still (localisation.py); None: odometry only.
+    localisation: Localisation | None = field(default_factory=Localisation)
 
     def check(self) -> None:
         if not self.robot:
@@ -132,6 +135,8 @@ class Settings:
                 raise BehaviourError(f"nominal distance {value}={metres!r} m must be in (0, 1)")
         self.timeouts.check()
         self.limits.check()
+        if self.localisation is not None:
+            self.localisation.check()
 
 
 @dataclass
@@ -163,6 +168,14 @@ class Behaviour:
         self.playground = playground
         self.store = store
         self.home = playground.home(settings.robot)
+        # The odometry frame's pose in the playground: the home pose (odometry starts there) until
+        # the objects in view say otherwise (re-localisation corrects the drift).
+        self.origin = self.home
+        self.corrections = 0
+        self.still_since = 0.0  # when the wheels last stopped
+        self.last_fix = -math.inf  # when a re-localisation was last tried
+        self.search = 0  # search turns made in this observe
+        self.seen_known = False  # a known object was in view in this look
         self.turns: TurnTaker | None = None
         if role.social:
             if not settings.partner:
@@ -222,14 +235,19 @@ class Behaviour:
 
     def _drive(self, pose: Pose2D, now: float) -> None:
         self.pose = pose
-        if self.motion is not None and self.state in (APPROACH, RETURN):
+        if self.motion is not None and self.state in (APPROACH, RETURN, OBSERVE):
             linear, angular, arrived = self.motion.step(pose)
             if not arrived:
                 self._out.append(Velocity(linear, angular))
             else:
                 self.motion = None
                 self._out.append(Velocity(0.0, 0.0))
-                if self.state == RETURN:
+                self.still_since = now
+                if self.state == OBSERVE:  # a search turn done: a new look from here
+                    self.entered, self.last_fix = now, -math.inf
+                    if self.neck_wait is None:
+                        self.frames_after = now + self.settings.adjustment.settle
+                elif self.state == RETURN:
                     self._after_return(now)
                 elif self.attempt is not None and self.attempt.phase == "navigate" \
                         and self.settings.approach_neck is not None and self.neck != self.settings.approach_neck:
@@ -245,12 +263,58 @@ class Behaviour:
         taken = frame.stamp if frame.stamp > 0.0 else now
         if self.neck_wait is not None or taken < self.frames_after:
             return self._flush()  # taken while the neck moves or just after: not trusted
-        if self.state == OBSERVE and taken >= self.entered:
+        if self.state == OBSERVE and taken >= self.entered and self.motion is None:
             self._observe(frame, now)
         elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "measure":
             if taken >= self.attempt.stopped_at + self.settings.adjustment.settle:
                 self._adjust(frame, now)
+        elif self.state in (WAIT_TURN, OBSERVE_PARTNER) and self.motion is None \
+                and taken >= self.still_since + self.settings.adjustment.settle:
+            # Standing at home between turns: a good moment to check where home really is.
+            loc = self.settings.localisation
+            if loc is not None and now - self.last_fix >= loc.interval:
+                self._relocalise(frame, now)
         return self._flush()
+
+    # ---- re-localisation ----
+    def _relocalise(self, frame: BlobFrame, now: float) -> Fix | Rejection | None:
+        """Correct the odometry frame from the known objects in view (the robot stands still)."""
+        loc = self.settings.localisation
+        if loc is None or self.pose is None:
+            return None
+        self.last_fix = now
+        prior = compose(self.origin, self.pose)
+        result = estimate(frame.blobs, self.playground.places, prior, loc)
+        if isinstance(result, Fix):
+            shift = math.hypot(result.pose.x - prior.x, result.pose.y - prior.y)
+            if shift >= loc.min_change or abs(wrap(result.pose.yaw - prior.yaw)) >= loc.min_change:
+                self.origin = corrected_origin(result.pose, self.pose)
+                self.corrections += 1
+                log.info("%s: re-localised (%s, correction %d): %s", self.settings.robot, self.state,
+                         self.corrections, result.describe(prior))
+        elif result.matched:
+            log.debug("%s: not re-localised (%s): %s", self.settings.robot, self.state, result.reason)
+        return result
+
+    def _home_heading(self) -> float:
+        """The home heading in the odometry frame (0 until a correction)."""
+        return wrap(self.home.yaw - self.origin.yaw)
+
+    def _search(self, now: float) -> bool:
+        """Nothing known in view: turn in place to the next search heading (bounded)."""
+        loc = self.settings.localisation
+        if loc is None or self.pose is None or not self.saw_frame or self.seen_known \
+                or self.search >= len(loc.search):
+            return False
+        offset = loc.search[self.search]
+        self.search += 1
+        heading = wrap(self._home_heading() + offset)
+        self._enter(OBSERVE, now, detail=f"no known object in view for {self.settings.timeouts.observe:g} s: "
+                    f"turning to {offset:+.2f} rad from the home heading to search "
+                    f"({self.search}/{len(loc.search)})")
+        self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, heading), self.settings.limits)
+        self._drive(self.pose, now)
+        return True
 
     # ---- the neck ----
     def _turn_neck(self, angle: float | None, now: float) -> None:
@@ -375,14 +439,17 @@ class Behaviour:
         log.log(level, "%s: %s -> %s%s%s", self.settings.robot, previous or "start", state,
                 f" [{failure}]" if failure else "", f": {detail}" if detail else "")
         if state == OBSERVE:
-            self.saw_frame = False
+            self.saw_frame = self.seen_known = False
+            self.last_fix = -math.inf
+            if previous != OBSERVE:
+                self.search = 0
             self._turn_neck(self.settings.observe_neck, now)
         elif state == APPROACH:
             self._begin_approach(now)
         elif state == ACT:
             self._begin_act(now)
         elif state == RETURN:
-            self.motion = GoToPose(Pose2D(0.0, 0.0, 0.0), self.settings.limits)
+            self.motion = GoToPose(compose(inverse(self.origin), self.home), self.settings.limits)
             if self.pose is not None:
                 self._drive(self.pose, now)  # at home already: arrive at once
         elif state in (DONE, FAILED):
@@ -416,6 +483,12 @@ class Behaviour:
 
     def _observe(self, frame: BlobFrame, now: float) -> None:
         self.saw_frame = True
+        known = {(p.features["colour"], p.features["size"]) for p in self.playground.places}
+        if any((b.colour, b.size_class) in known for b in frame.blobs):
+            self.seen_known = True
+            loc = self.settings.localisation
+            if loc is not None and now - self.last_fix >= loc.interval:
+                self._relocalise(frame, now)  # before the approach is planned in the odometry frame
         if not frame.blobs:
             return  # keep looking until the timeout: a dark or empty frame is not an answer yet
         if self.attempt is None:
@@ -443,7 +516,7 @@ class Behaviour:
         assert attempt is not None
         place = self.playground.place(attempt.choice.object_id)
         nominal = self.settings.distances[attempt.choice.distance]
-        goal = self.settings.standoff.pose(self.home, (place.x, place.y), nominal)
+        goal = self.settings.standoff.pose(self.origin, (place.x, place.y), nominal, self._home_heading())
         attempt.phase, attempt.steps = "navigate", 0
         self.motion = GoToPose(goal, self.settings.limits)
         if self.pose is not None:
@@ -481,7 +554,7 @@ class Behaviour:
                            f"{blob.size_class or 'unclassified'} {blob.colour} blob, not a {want[1]} {want[0]} one",
                            now)
                 return
-            expected = map_distance(self.home, (place.x, place.y), self.pose, standoff.base_front)
+            expected = map_distance(self.origin, (place.x, place.y), self.pose, standoff.base_front)
             if abs(blob.distance - expected) > adjustment.max_disagreement:
                 self._fail(DISTANCE_UNREACHED, f"the camera puts {place.id} at {blob.distance:.3f} m, its known "
                            f"place at {expected:.3f} m: more than {adjustment.max_disagreement:g} m apart, so the "
@@ -605,11 +678,15 @@ class Behaviour:
         if self.neck_wait is not None and now - self.neck_wait[2] > t.act:
             self._fail(ARM_NO_ANSWER, f"neck move {self.neck_wait[0]} to {self.neck_wait[1]:+.2f} rad: "
                        f"no DONE within {t.act:g} s", now)
+        elif state == OBSERVE and waited > t.observe and self._search(now):
+            pass  # (a search turn that outlasts the timeout is replaced by the next one: bounded)
         elif state == OBSERVE and waited > t.observe:
             if not self.saw_frame:
                 detail = f"no BlobArray arrived within {t.observe:g} s: is the blob detector running?"
             elif self.attempt is None:
                 detail = f"every frame for {t.observe:g} s was empty"
+                if self.search:
+                    detail += f" (after {self.search} search turns)"
             else:
                 place = self.playground.place(self.attempt.choice.object_id)
                 detail = (f"no {place.features['size']} {place.features['colour']} blob ({place.id}) "

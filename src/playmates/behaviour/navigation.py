@@ -104,14 +104,18 @@ class Standoff:
     # and the rest is driven on odometry.
     measure_from: float = 0.20
 
-    def pose(self, home: Pose2D, object_xy: tuple[float, float], distance: float) -> Pose2D:
+    def pose(self, home: Pose2D, object_xy: tuple[float, float], distance: float,
+             heading: float = 0.0) -> Pose2D:
         """The odometry pose in front of the object, facing it along the home heading.
 
-        ``distance`` is object centre to the front of the base (docs/architecture.md).
+        ``home`` is the odometry frame's pose in the playground (the home pose until the robot
+        re-localises, playmates.behaviour.localisation) and ``heading`` the home heading in the
+        odometry frame (0 until then). ``distance`` is object centre to the front of the base
+        (docs/architecture.md).
         """
         ox, oy = to_odom(home, *object_xy)
         back = max(distance + self.margin, self.measure_from) + self.base_front
-        return Pose2D(ox - back, oy, 0.0)
+        return Pose2D(ox - back * math.cos(heading), oy - back * math.sin(heading), heading)
 
 
 def map_distance(home: Pose2D, object_xy: tuple[float, float], pose: Pose2D, base_front: float) -> float:

@@ -23,6 +23,7 @@ import yaml
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.adapters import LearnerRole, PartnerRole
 from playmates.behaviour.fsm import NOMINAL_DISTANCES, Behaviour, Settings, Timeouts
+from playmates.behaviour.localisation import Geometry, Localisation
 from playmates.behaviour.navigation import Limits, Standoff
 from playmates.behaviour.persistence import SessionStore
 from playmates.behaviour.places import ROOT, load_playground
@@ -49,6 +50,8 @@ from playmates.domain import (
     study_domain,
 )
 from playmates.partner import PARTNERS, PartnerBehaviour
+from playmates.perception import PerceptionError
+from playmates.perception.camera import load_camera
 from playmates.strategies import STRATEGIES, Strategy
 from playmates_ros.records import msg_from_record, record_from_msg
 from playmates_ros.ros import (
@@ -154,6 +157,8 @@ class BehaviourNode(Node):
         state_file = p("state_file", "").value
         fresh = p("fresh", False).value
         tick_rate = p("tick_rate", 20.0).value
+        localise = p("localise", True).value
+        camera_file = p("camera_file", "").value
         timeouts = Timeouts(
             observe=p("observe_timeout", 5.0).value, approach=p("approach_timeout", 60.0).value,
             act=p("act_timeout", 20.0).value, return_home=p("return_timeout", 60.0).value,
@@ -177,6 +182,12 @@ class BehaviourNode(Node):
                 raise BehaviourError(f"domain must be 'physical' or 'study', not {domain_name!r}")
             ids = [place.id for place in playground.places]
             role = self._role(role_name, strategy, partner_behaviour, environment, domain(), ids, seed)
+            localisation = None
+            if localise:
+                # Blob distances and bearings are measured as the blob detector's camera model says.
+                camera = load_camera(camera_file or None)
+                tilt = home_neck if home_neck is not None else camera.neck_default
+                localisation = Localisation(geometry=Geometry.from_camera(camera, tilt))
             settings = Settings(
                 robot=robot, budget=budget, partner=partner, first=first, distances=distances,
                 outcome_window=p("outcome_window", 4.0).value, outcome_grace=p("outcome_grace", 0.5).value,
@@ -187,6 +198,7 @@ class BehaviourNode(Node):
                 timeouts=timeouts,
                 limits=Limits(max_linear=p("max_linear", 0.15).value, max_angular=p("max_angular", 1.0).value),
                 standoff=Standoff(base_front=base_front) if base_front is not None else Standoff(),
+                localisation=localisation,
             )
             if not state_file:
                 state_dir = os.environ.get("PLAYMATES_STATE_DIR") or Path.home() / ".local/state/playmates"
@@ -195,7 +207,7 @@ class BehaviourNode(Node):
             if fresh:
                 store.clear()
             self.fsm = Behaviour(settings, role, playground, store)
-        except (BehaviourError, DomainError) as exc:
+        except (BehaviourError, DomainError, PerceptionError) as exc:
             raise SystemExit(f"behaviour: {exc}") from None
         self.role = role
 
