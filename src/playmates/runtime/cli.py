@@ -67,6 +67,8 @@ class _Tool:
 
         install_signal_handlers()
         self.node = Node(f"_playmates_cli_{os.getpid()}", context=self.context)
+        # Start hearing ros_discovery_info now, so node names are known once discovery settles.
+        self.context.graph.reader  # noqa: B018
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
