@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from support.processes import TopicListener, TopicPublisher, start_demo, wait_until
+from support.processes import TopicListener, TopicPublisher, start_demo, wait_for_node, wait_for_topic, wait_until
 
 from playmates.runtime.messages import get_message
 
@@ -45,6 +45,12 @@ def test_custom_message_from_test_reaches_listener_process():
     assert got["robot"] == "jenny" and got["sequence"] == 7 and got["sound"] is True
     assert got["context"] == [{"key": "colour", "value": "green"}]
     assert got["sound_level"] == -12.5
+
+
+def test_graph_helpers_see_a_node_and_its_topic():
+    with start_demo("talker", "-r", "__ns:=/jenny", "-p", "rate:=5.0"):
+        assert wait_for_topic("/jenny/chatter", "std_msgs/msg/String") == ["std_msgs/msg/String"]
+        wait_for_node("/jenny/talker")
 
 
 def test_listener_survives_publisher_restart():

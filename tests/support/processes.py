@@ -27,6 +27,8 @@ Start a process (it inherits CYCLONEDDS_URI and ROS_DOMAIN_ID from tests/conftes
   context (own DDS participant), collecting messages in ``.messages``; ``wait_for(n)`` spins
   until n arrived.
 - ``TopicPublisher(topic, type, qos=10)``: publish into the graph; ``wait_for_subscribers(n)``.
+- ``wait_for_topic(name, type=None)`` / ``wait_for_node("/jimmy/camera")``: poll the graph
+  (a short-lived private participant) until it shows the topic (with that type) or the node.
 - ``wait_until(predicate, timeout)``: poll any condition.
 """
 
@@ -282,3 +284,23 @@ class TopicPublisher(_Endpoint):
 
     def publish(self, msg: Any) -> None:
         self.pub.publish(msg)
+
+
+def wait_for_topic(name: str, type_name: str | None = None, timeout: float = 20.0) -> list[str]:
+    """Poll the graph until topic ``name`` exists (with ``type_name`` if given); return its types."""
+    with _Endpoint() as probe:
+        def found() -> list[str] | None:
+            for topic, types in probe.node.get_topic_names_and_types():
+                if topic == name and (type_name is None or type_name in types):
+                    return types
+            return None
+
+        return wait_until(found, timeout, interval=0.05, what=f"topic {name}" + (f" [{type_name}]" if type_name else ""))
+
+
+def wait_for_node(fully_qualified_name: str, timeout: float = 20.0) -> None:
+    """Poll the graph (ros_discovery_info) until the node is listed."""
+    with _Endpoint() as probe:
+        probe.context.graph.reader  # noqa: B018  (hear the announcements from now on)
+        wait_until(lambda: fully_qualified_name in probe.node.get_fully_qualified_node_names(), timeout,
+                   interval=0.05, what=f"node {fully_qualified_name}")
