@@ -29,7 +29,7 @@ from tqdm import tqdm
 from playmates.dynamixel.bus import Bus
 from playmates.dynamixel.control_table import rad_to_position
 from playmates.dynamixel.errors import DynamixelError
-from playmates.dynamixel.port import open_port
+from playmates.dynamixel.port import effective_latency, open_port
 from playmates.dynamixel.protocol import wire_time
 from playmates.dynamixel.robot import load_robot
 
@@ -95,7 +95,7 @@ def run(robot_name: str, seconds: float, plot: str | None = None) -> int:
             for stock in ((False, True) if timing else (False,)):
                 delays = (500, configured_us) if not stock else (configured_us,)
                 for delay_us in delays if timing else (0,):
-                    port = open_port(path, baud, latency_ms=2.0)
+                    port = open_port(path, baud, latency_ms=effective_latency(path, 1.0))
                     if stock:
                         # Same bus, the SDK's own port class with its busy-polling reply wait.
                         sdk = PortHandler(path)

@@ -147,10 +147,14 @@ def _device_group(path: str) -> str:
 
 
 def sleep_until(deadline: float) -> None:
-    """Sleep until ``time.perf_counter()`` reaches ``deadline``; spin the last 0.3 ms for precision."""
+    """Wait until ``time.perf_counter()`` reaches ``deadline``: sleep, but spin the last 2 ms.
+
+    A sleep of under a millisecond or two can return many milliseconds late on a busy machine,
+    which would make an emulated servo miss its reply time; a short spin does not.
+    """
     while True:
         left = deadline - time.perf_counter()
         if left <= 0:
             return
-        if left > 0.0004:
-            time.sleep(left - 0.0003)
+        if left > 0.0025:
+            time.sleep(left - 0.002)
