@@ -58,7 +58,6 @@ class Timer:
             return False
         return now >= self._next_call
 
-    @property
     def is_canceled(self) -> bool:
         return self._canceled
 
