@@ -97,6 +97,7 @@ class RenderWorker:
         self.done = ctx.Array("q", len(specs))
         self.sent = [0] * len(specs)
         self.overruns = 0
+        self._reported_exit = False
         self._ready = ctx.Event()
         self.process = ctx.Process(target=_serve, args=(specs, objects, self.requests, self.done, self._ready),
                                    name="sim-render", daemon=True)
@@ -108,7 +109,14 @@ class RenderWorker:
     def submit(self, request: FrameRequest) -> bool:
         """Queue a frame; False (and counted) when the worker is too far behind."""
         i = self.robots.index(request.robot)
-        if self.sent[i] - self.done[i] >= MAX_PENDING or not self.process.is_alive():
+        if not self.process.is_alive():
+            if not self._reported_exit:
+                self._reported_exit = True
+                log.error("render worker exited with code %s: no more camera frames; restart playmates sim",
+                          self.process.exitcode)
+            self.overruns += 1
+            return False
+        if self.sent[i] - self.done[i] >= MAX_PENDING:
             self.overruns += 1
             if self.overruns in (1, 10, 100) or self.overruns % 1000 == 0:
                 log.warning("render worker behind: %d frames dropped so far (lower --rtf or --camera-size)", self.overruns)

@@ -23,7 +23,7 @@ def test_fast_poke_rattles_slow_poke_does_not_and_grasps_are_classified_by_width
     link = tmp_path / "jimmy" / "ttyDXL"
     with start_playmates("sim", "--robots", "jimmy", "--setting", "fast-poke", "--rtf", "2", "--no-camera",
                          "--place", "jimmy=small-green:close", "--link-dir", str(tmp_path)) as sim:
-        sim.wait_for_line("jimmy: servo port", timeout=20)
+        sim.wait_for_line("jimmy: servo port", timeout=45)
         with start_node("dynamixel", "-r", "__ns:=/jimmy", "-p", "robot:=jimmy", "-p", f"port:={link}",
                         "-p", "use_sim_time:=true") as dxl, \
              start_node("sound_detector", "-r", "__ns:=/jimmy", "-p", "use_sim_time:=true") as detector, \

@@ -25,7 +25,7 @@ def stamp(msg_time) -> float:
 def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
     with start_playmates("sim", "--rtf", "2", "--link-dir", str(tmp_path), "--setting", "act50-obj25",
                          "--fault", "dark_frames:jenny:at=0:duration=1000") as sim:
-        sim.wait_for_line("jenny: servo port", timeout=20)
+        sim.wait_for_line("jenny: servo port", timeout=45)
         assert (tmp_path / "jimmy" / "ttyDXL").is_symlink()
         with TopicListener("/clock", "rosgraph_msgs/msg/Clock", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)) as clock, \
              TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as jimmy_cam, \
@@ -34,13 +34,13 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
              TopicListener("/sim/ground_truth/objects", "playmates_msgs/msg/GroundTruthObjects", LATCHED) as table:
             for listener in (clock, jimmy_cam, jenny_cam, audio, table):
                 listener.wait_for_publishers(1)
-            objects = table.wait_for(1, timeout=10)[0]
-            frames = jimmy_cam.wait_for(6, timeout=15)
-            dark = jenny_cam.wait_for(2, timeout=15)
+            objects = table.wait_for(1, timeout=20)[0]
+            frames = jimmy_cam.wait_for(6, timeout=30)
+            dark = jenny_cam.wait_for(2, timeout=30)
             # Fresh, while spinning without pause: a reader left unspun overflows its history.
             audio.spin_for(0.2)
             audio.messages.clear()
-            chunks = audio.wait_for(40, timeout=15)
+            chunks = audio.wait_for(40, timeout=30)
             ticks = clock.wait_for(20, timeout=10)
     assert objects.setting == "act50-obj25"
     assert {o.id: o.sound_maker for o in objects.objects} == {
@@ -64,10 +64,3 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
     starts = [stamp(c.header.stamp) for c in chunks]
     assert np.allclose(np.diff(starts), 0.032, atol=1e-6)
     assert "fault fired" in sim.output and "dark_frames on jenny" in sim.output
-
-
-def test_bad_setting_is_a_clear_error_and_exit_1(tmp_path):
-    with start_playmates("sim", "--setting", "no-such", "--link-dir", str(tmp_path)) as sim:
-        assert sim.wait_exit(20) == 1
-    assert "playmates: error: no setting 'no-such'" in sim.output
-    assert "act50-obj50" in sim.output

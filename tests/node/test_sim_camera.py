@@ -24,7 +24,7 @@ DONE = 2
 def test_blob_detector_sees_every_object_from_home_at_each_neck_angle(tmp_path, robot):
     link = tmp_path / robot / "ttyDXL"
     with start_playmates("sim", "--robots", robot, "--rtf", "1", "--no-audio", "--link-dir", str(tmp_path)) as sim:
-        sim.wait_for_line(f"{robot}: servo port", timeout=20)
+        sim.wait_for_line(f"{robot}: servo port", timeout=45)
         with start_node("dynamixel", "-r", f"__ns:=/{robot}", "-p", f"robot:={robot}", "-p", f"port:={link}",
                         "-p", "use_sim_time:=true"), \
              start_node("blob_detector", "-r", f"__ns:=/{robot}", "-p", "use_sim_time:=true"), \

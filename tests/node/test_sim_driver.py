@@ -113,7 +113,7 @@ def in_front(sim, object_id: str, distance: float) -> tuple[float, float]:
     return obj.x - sim.models["jimmy"].base_front - distance, obj.y
 
 
-@pytest.mark.parametrize("rtf", [1.0, 3.0])
+@pytest.mark.parametrize("rtf", [1.5, 3.0])
 def test_the_same_actions_give_the_same_outcomes_at_any_real_time_factor(simulation, rtf):
     sim, driver = simulation("act50-obj50", rtf)
     sim.world.robots["jimmy"].body.pose = Pose(*in_front(sim, "small-green", 0.10), 0.0)

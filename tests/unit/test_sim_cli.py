@@ -88,3 +88,9 @@ def test_ground_truth_messages():
     assert {(kv.key, kv.value) for kv in msg.parameters} == {("distance", "close"), ("speed", "fast")}
     assert msg.measured_speed == pytest.approx(6.0) and math.isnan(msg.measured_width)
     assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (1, 500_000_000)
+
+
+def test_bad_setting_is_a_clear_error_and_exit_1(tmp_path, capsys):
+    assert main(["sim", "--setting", "no-such", "--link-dir", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "playmates: error: no setting 'no-such'" in err and "act50-obj50" in err
