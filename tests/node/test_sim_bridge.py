@@ -64,3 +64,30 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
     starts = [stamp(c.header.stamp) for c in chunks]
     assert np.allclose(np.diff(starts), 0.032, atol=1e-6)
     assert "fault fired" in sim.output and "dark_frames on jenny" in sim.output
+
+
+def test_real_time_factor_and_lighting_are_parameters_changeable_while_running(tmp_path):
+    from playmates_ros.ros import Parameter, rclpy
+    from playmates_sim.bridge import SimBridgeNode
+    from playmates_sim.simulation import Simulation, SimOptions
+
+    sim = Simulation(SimOptions(robots=("jimmy",), rtf=1.0, link_dir=tmp_path, audio=False))
+    sim.start()
+    rclpy.init()
+    node = SimBridgeNode(sim)
+    try:
+        assert node.get_parameter("real_time_factor").value == 1.0
+        [ok] = node.set_parameters([Parameter("real_time_factor", value=3.0)])
+        assert ok.successful and sim.clock.rtf == 3.0
+        [bad] = node.set_parameters([Parameter("real_time_factor", value=-2.0)])
+        assert not bad.successful and "real-time factor" in bad.reason and sim.clock.rtf == 3.0
+        [ok] = node.set_parameters([Parameter("lighting", value=0.0)])
+        assert ok.successful
+        frame = sim.cameras["jimmy"].capture(10**9, sim.world.robots["jimmy"].body, sim.world.objects)
+        assert frame.image.mean() < 10  # the lights are off
+        [fixed] = node.set_parameters([Parameter("setting", value="act3-obj25")])
+        assert not fixed.successful and "restart" in fixed.reason
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+        sim.close()
