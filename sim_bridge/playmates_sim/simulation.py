@@ -73,11 +73,30 @@ class SimOptions:
     placements: dict = field(default_factory=dict)
 
 
+    def validate(self) -> None:
+        """Raise SimError naming the first option that is out of range, and its range."""
+        checks = (
+            ("fps", self.fps, 0.0, 120.0, "0 = hw/camera.yaml's"),
+            ("lighting", self.lighting, 0.0, 3.0, "1 = the calibration room, 0 = dark"),
+            ("gradient", self.gradient, 0.0, 1.0, ""),
+            ("image_noise", self.image_noise, 0.0, 80.0, "std in 8-bit units"),
+            ("clock_period", self.clock_period, 0.001, 1.0, "s of sim time"),
+            ("noise_dbfs", self.noise_dbfs, -120.0, -6.0, "dBFS"),
+        )
+        for name, value, lo, hi, note in checks:
+            if not lo <= value <= hi:
+                extra = f" ({note})" if note else ""
+                raise SimError(f"sim option {name} = {value} is out of range; use {lo:g} .. {hi:g}{extra}")
+        if not self.robots:
+            raise SimError("sim options: no robots; give at least one, e.g. --robots jimmy")
+
+
 class Simulation:
     """Both robots' hardware and the world between them."""
 
     def __init__(self, options: SimOptions, faults: FaultSchedule | None = None,
                  setting: Setting | None = None) -> None:
+        options.validate()
         self.options = options
         self.faults = faults or FaultSchedule(seed=options.seed)
         self.models: dict[str, RobotModel] = {r: load_robot(r) for r in options.robots}

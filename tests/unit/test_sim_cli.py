@@ -94,3 +94,10 @@ def test_bad_setting_is_a_clear_error_and_exit_1(tmp_path, capsys):
     assert main(["sim", "--setting", "no-such", "--link-dir", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert "playmates: error: no setting 'no-such'" in err and "act50-obj50" in err
+
+
+@pytest.mark.parametrize(("flag", "value", "name"), [("--fps", "-5", "fps"), ("--lighting", "7", "lighting"),
+                                                    ("--image-noise", "-1", "image_noise")])
+def test_out_of_range_options_are_refused_with_the_range(tmp_path, flag, value, name):
+    with pytest.raises(SimError, match=f"{name} = .* out of range"):
+        Simulation(parse(flag, value, "--link-dir", str(tmp_path)))
