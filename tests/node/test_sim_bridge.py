@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from support.processes import TopicListener, start_playmates
 
 from playmates.perception.blobs import BlobDetector
