@@ -129,7 +129,7 @@ def test_inconsistent_or_absent_landmarks_give_no_fix_rather_than_a_wrong_one():
     two = [Blob("green", "small", 0.4, 0.7), Blob("pink", "large", -0.4, 0.7)]
     assert isinstance(estimate(two, PLAYGROUND.places, true, SETTINGS), Rejection)
     # A fix farther from odometry than drift can make is refused.
-    far = estimate(blobs, PLAYGROUND.places, Pose2D(0.0, 0.0, 1.2), SETTINGS)
+    far = estimate(blobs, PLAYGROUND.places, Pose2D(0.0, 0.0, 1.6), SETTINGS)
     assert isinstance(far, Rejection) and "beyond what drift" in far.reason
 
 
@@ -166,3 +166,129 @@ def test_bad_settings_are_named():
         Localisation(max_shift=-1.0).check()
     with pytest.raises(BehaviourError, match="search"):
         Localisation(search=(4.0,)).check()
+
+
+# ---- in the behaviour machine: a scripted world whose odometry drifts -----------------------
+from dataclasses import dataclass  # noqa: E402
+
+from behaviour_rig import Rig, learner_role  # noqa: E402
+from playmates.behaviour.fsm import Behaviour  # noqa: E402
+from playmates.behaviour.roles import Choice  # noqa: E402
+from behaviour_rig import settings as rig_settings  # noqa: E402
+from playmates.behaviour.adapters import LearnerRole  # noqa: E402
+from playmates.behaviour.signals import ArmCommand  # noqa: E402
+
+#: The rig's detector measures bearing from the base centre and distance from its front at 0.09 m.
+RIG_GEOMETRY = Geometry(base_front=0.09, camera_x=0.0)
+
+
+@dataclass
+class DriftRig(Rig):
+    """A rig whose wheel odometry drifts: turns read too large, straight drives read as turning.
+
+    ``pose`` stays the truth (what the camera sees); the machine gets ``odom``.
+    """
+
+    odom: Pose2D = Pose2D(0.0, 0.0, 0.0)
+    turn_scale: float = 1.0  # odometry yaw rate / true yaw rate
+    curl: float = 0.0  # rad of false yaw per metre driven
+
+    def step(self, dt: float = 0.05) -> None:
+        v, w = self.velocity.linear, self.velocity.angular
+        self.odometry = False
+        super().step(dt)
+        yaw = self.odom.yaw + w * dt * self.turn_scale + self.curl * abs(v) * dt
+        self.odom = Pose2D(self.odom.x + v * dt * math.cos(yaw), self.odom.y + v * dt * math.sin(yaw), yaw)
+        self.feed(self.fsm.on_odom(self.odom, self.now))
+
+
+class FixedChoices(LearnerRole):
+    """A learner whose choices are given, one after the other."""
+
+    def __init__(self, choices: list[Choice]) -> None:
+        from playmates.domain import physical_domain
+        from playmates.strategies import Strategy
+
+        super().__init__(Strategy("random"), physical_domain(), [p.id for p in PLAYGROUND.places], 0)
+        self.choices = list(choices)
+
+    def choose(self) -> Choice:
+        return self.choices.pop(0) if len(self.choices) > 1 else self.choices[0]
+
+
+CHOICES = [Choice("small-green", "poke", {"speed": "fast", "distance": "far"}),
+           Choice("large-green", "grasp", {"width": "large", "distance": "middle"}),
+           Choice("large-pink", "poke", {"speed": "slow", "distance": "far"}),
+           Choice("small-pink", "grasp", {"width": "small", "distance": "middle"}),
+           Choice("small-green", "grasp", {"width": "small", "distance": "far"})]
+
+
+def drift_rig(localisation: Localisation | None, **kw) -> DriftRig:
+    role = FixedChoices(CHOICES)
+    s = rig_settings("jimmy", budget=len(CHOICES), max_retries=0, max_skips=0, localisation=localisation)
+    return DriftRig(Behaviour(s, role, PLAYGROUND), **kw)
+
+
+def where_it_acts(rig: DriftRig) -> list[tuple[str, float, float]]:
+    """(object, distance to it along the heading from the base front, lateral offset) at each act."""
+    acts: list[tuple[str, float, float]] = []
+    original = rig._arm
+
+    def arm(cmd: ArmCommand) -> None:
+        if cmd.primitive in ("poke", "grasp"):
+            place = PLAYGROUND.place(rig.fsm.attempt.choice.object_id)
+            bx, by = to_odom(rig.pose, *to_odom(rig.fsm.home, place.x, place.y))
+            acts.append((place.id, bx - 0.09, by))
+        original(cmd)
+
+    rig._arm = arm
+    return acts
+
+
+def test_drifting_odometry_is_corrected_from_the_objects_and_every_act_is_on_the_right_object(caplog):
+    caplog.set_level("INFO", logger="playmates.behaviour.fsm")
+    rig = drift_rig(Localisation(geometry=RIG_GEOMETRY), turn_scale=1.25, curl=0.25)
+    acts = where_it_acts(rig)
+    rig.start()
+    rig.run_until(lambda: rig.fsm.state in ("done", "failed"), limit=400)
+    assert rig.fsm.state == "done" and rig.failures() == [], rig.reports()[-3:]
+    assert [a[0] for a in acts] == [c.object_id for c in CHOICES]
+    nominal = {"close": 0.10, "middle": 0.17, "far": 0.24}
+    for (object_id, ahead, aside), choice in zip(acts, CHOICES, strict=True):
+        assert abs(ahead - nominal[choice.distance]) < 0.03 and abs(aside) < 0.04, (object_id, ahead, aside)
+    corrections = [r.getMessage() for r in caplog.records if "re-localised" in r.getMessage()]
+    assert corrections and rig.fsm.corrections == len(corrections)
+    # Raw odometry ends far off; the corrected frame only carries the last trip home's drift.
+    believed = compose(rig.fsm.origin, rig.odom)
+    raw = compose(rig.fsm.home, rig.odom)
+    error, raw_error = (math.hypot(p.x - rig.pose.x, p.y - rig.pose.y) for p in (believed, raw))
+    assert raw_error > 0.25 and error < raw_error / 2, (error, raw_error)
+
+
+def test_without_relocalisation_the_same_drift_fails_the_session():
+    rig = drift_rig(None, turn_scale=1.25, curl=0.25)
+    rig.start()
+    rig.run_until(lambda: rig.fsm.state in ("done", "failed"), limit=400)
+    assert rig.fsm.state == "failed"
+
+
+def test_nothing_known_in_view_turns_in_place_to_search_then_relocalises():
+    rig = drift_rig(Localisation(geometry=RIG_GEOMETRY))
+    rig.pose = Pose2D(0.0, 0.0, -1.2)  # truly turned far right; odometry believes it faces the row
+    acts = where_it_acts(rig)
+    rig.start()
+    rig.run_until(lambda: len(acts) >= 1 or rig.fsm.state in ("done", "failed"), limit=120)
+    searches = [r for r in rig.reports() if r.state == "observe" and "to search" in r.detail]
+    assert searches and "(1/4)" in searches[0].detail
+    # Found two objects, knew from them where it stood, turned to the chosen one's known place.
+    assert any("turning to its known place" in r.detail for r in rig.reports())
+    assert acts and acts[0][0] == CHOICES[0].object_id and abs(acts[0][2]) < 0.04, acts
+
+
+def test_search_is_bounded_then_object_not_seen():
+    rig = drift_rig(Localisation(geometry=RIG_GEOMETRY, search=(0.5, -0.5)))
+    rig.pose = Pose2D(0.0, 0.0, math.pi)  # facing away: nothing in view from any search heading
+    rig.start()
+    rig.run_until(lambda: rig.fsm.state in ("done", "failed"), limit=120)
+    assert rig.failures() == ["object_not_seen"]
+    assert "after 2 search turns" in next(r for r in rig.reports() if r.failure).detail

@@ -23,7 +23,16 @@ from typing import Any
 
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.localisation import Fix, Localisation, Rejection, compose, corrected_origin, estimate, inverse
-from playmates.behaviour.navigation import Adjustment, GoToPose, Limits, Standoff, map_distance, target_blob, wrap
+from playmates.behaviour.navigation import (
+    Adjustment,
+    GoToPose,
+    Limits,
+    Standoff,
+    map_distance,
+    target_blob,
+    to_odom,
+    wrap,
+)
 from playmates.behaviour.persistence import SessionStore
 from playmates.behaviour.places import Playground
 from playmates.behaviour.roles import Choice, Role, Saliencies
@@ -145,7 +154,8 @@ class Attempt:
 
     choice: Choice
     failures: int = 0
-    phase: str = ""  # approach: navigate, neck, measure, nudge
+    phase: str = ""  # approach: checkpoint, check, navigate, neck, measure, nudge
+    face_turns: int = 0  # turns made to face the object's blob
     steps: int = 0
     stopped_at: float = 0.0
     arrived: Pose2D | None = None  # where navigation stopped, before any adjustment
@@ -176,6 +186,7 @@ class Behaviour:
         self.last_fix = -math.inf  # when a re-localisation was last tried
         self.search = 0  # search turns made in this observe
         self.seen_known = False  # a known object was in view in this look
+        self.fixed_look = False  # ... and the robot re-localised from it
         self.turns: TurnTaker | None = None
         if role.social:
             if not settings.partner:
@@ -249,6 +260,8 @@ class Behaviour:
                         self.frames_after = now + self.settings.adjustment.settle
                 elif self.state == RETURN:
                     self._after_return(now)
+                elif self.attempt is not None and self.attempt.phase == "checkpoint":
+                    self.attempt.phase = "check"  # on_blobs re-localises from the next still frame
                 elif self.attempt is not None and self.attempt.phase == "navigate" \
                         and self.settings.approach_neck is not None and self.neck != self.settings.approach_neck:
                     self.attempt.arrived = pose
@@ -268,6 +281,10 @@ class Behaviour:
         elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "measure":
             if taken >= self.attempt.stopped_at + self.settings.adjustment.settle:
                 self._adjust(frame, now)
+        elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "check":
+            if taken >= self.still_since + self.settings.adjustment.settle \
+                    and isinstance(self._relocalise(frame, now), Fix):
+                self._begin_approach(now, checkpoint=False)
         elif self.state in (WAIT_TURN, OBSERVE_PARTNER) and self.motion is None \
                 and taken >= self.still_since + self.settings.adjustment.settle:
             # Standing at home between turns: a good moment to check where home really is.
@@ -286,6 +303,7 @@ class Behaviour:
         prior = compose(self.origin, self.pose)
         result = estimate(frame.blobs, self.playground.places, prior, loc)
         if isinstance(result, Fix):
+            self.fixed_look = True
             shift = math.hypot(result.pose.x - prior.x, result.pose.y - prior.y)
             if shift >= loc.min_change or abs(wrap(result.pose.yaw - prior.yaw)) >= loc.min_change:
                 self.origin = corrected_origin(result.pose, self.pose)
@@ -301,17 +319,29 @@ class Behaviour:
         return wrap(self.home.yaw - self.origin.yaw)
 
     def _search(self, now: float) -> bool:
-        """Nothing known in view: turn in place to the next search heading (bounded)."""
+        """Turn in place (bounded) to look again: to the chosen object's known place when the
+        robot knows where it is (re-localised in this look), else to the next search heading."""
         loc = self.settings.localisation
-        if loc is None or self.pose is None or not self.saw_frame or self.seen_known \
-                or self.search >= len(loc.search):
+        if loc is None or self.pose is None or not self.saw_frame or self.search >= len(loc.search):
             return False
-        offset = loc.search[self.search]
-        self.search += 1
-        heading = wrap(self._home_heading() + offset)
-        self._enter(OBSERVE, now, detail=f"no known object in view for {self.settings.timeouts.observe:g} s: "
-                    f"turning to {offset:+.2f} rad from the home heading to search "
-                    f"({self.search}/{len(loc.search)})")
+        if self.seen_known:
+            if self.attempt is None or not self.fixed_look:
+                return False
+            place = self.playground.place(self.attempt.choice.object_id)
+            ox, oy = to_odom(self.origin, place.x, place.y)
+            heading = math.atan2(oy - self.pose.y, ox - self.pose.x)
+            if abs(wrap(heading - self.pose.yaw)) <= loc.face_tolerance:
+                return False  # it should be in front: hidden, not out of view
+            self.search += 1
+            detail = (f"{place.id} not in view where the objects put it: turning to its known place "
+                      f"({self.search}/{len(loc.search)})")
+        else:
+            offset = loc.search[self.search]
+            self.search += 1
+            heading = wrap(self._home_heading() + offset)
+            detail = (f"no known object in view for {self.settings.timeouts.observe:g} s: turning to "
+                      f"{offset:+.2f} rad from the home heading to search ({self.search}/{len(loc.search)})")
+        self._enter(OBSERVE, now, detail=detail)
         self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, heading), self.settings.limits)
         self._drive(self.pose, now)
         return True
@@ -439,7 +469,7 @@ class Behaviour:
         log.log(level, "%s: %s -> %s%s%s", self.settings.robot, previous or "start", state,
                 f" [{failure}]" if failure else "", f": {detail}" if detail else "")
         if state == OBSERVE:
-            self.saw_frame = self.seen_known = False
+            self.saw_frame = self.seen_known = self.fixed_look = False
             self.last_fix = -math.inf
             if previous != OBSERVE:
                 self.search = 0
@@ -511,13 +541,21 @@ class Behaviour:
                 f"distances are known for {', '.join(self.settings.distances)}"
             )
 
-    def _begin_approach(self, now: float) -> None:
+    def _begin_approach(self, now: float, checkpoint: bool = True) -> None:
         attempt = self.attempt
         assert attempt is not None
         place = self.playground.place(attempt.choice.object_id)
         nominal = self.settings.distances[attempt.choice.distance]
-        goal = self.settings.standoff.pose(self.origin, (place.x, place.y), nominal, self._home_heading())
-        attempt.phase, attempt.steps = "navigate", 0
+        standoff, heading, loc = self.settings.standoff, self._home_heading(), self.settings.localisation
+        goal = standoff.pose(self.origin, (place.x, place.y), nominal, heading)
+        attempt.phase, attempt.steps, attempt.face_turns = "navigate", 0, 0
+        if checkpoint and loc is not None and loc.checkpoint > 0 and self.pose is not None:
+            # Odometry drifts on the way too: stop where several objects are still in view and
+            # re-localise, then plan the rest of the way afresh.
+            check = standoff.pose(self.origin, (place.x, place.y), loc.checkpoint, heading)
+            if math.hypot(check.x - self.pose.x, check.y - self.pose.y) > 0.1 \
+                    and math.hypot(goal.x - check.x, goal.y - check.y) > 0.1:
+                goal, attempt.phase = check, "checkpoint"
         self.motion = GoToPose(goal, self.settings.limits)
         if self.pose is not None:
             self._drive(self.pose, now)
@@ -539,6 +577,22 @@ class Behaviour:
         # Nearer than measure_from the object is at the image's edge: trust the last measurement
         # and the odometry since, not a cut-off blob.
         blind = predicted is not None and predicted < standoff.measure_from - adjustment.tolerance
+        loc = self.settings.localisation
+        if not blind and loc is not None and attempt.face_turns < loc.max_face_turns:
+            # Drift puts the object off the axis, or out of it: face the chosen object's own blob.
+            want = (place.features["colour"], place.features["size"])
+            same = [b for b in frame.blobs if (b.colour, b.size_class) == want]
+            turn = loc.face(min(same, key=lambda b: abs(b.bearing)), place,
+                            compose(self.origin, self.pose)) if same else None
+            if turn is not None:
+                attempt.face_turns += 1
+                attempt.phase = "nudge"
+                log.info("%s: turning %+.3f rad to face %s (seen %+.3f rad off the axis)", self.settings.robot,
+                         turn, place.id, min(same, key=lambda b: abs(b.bearing)).bearing)
+                self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, wrap(self.pose.yaw + turn)),
+                                       self.settings.limits)
+                self._drive(self.pose, now)
+                return
         blob = None if blind else target_blob(frame)
         if blob is not None and abs(blob.bearing) > adjustment.max_bearing:
             blob = None
@@ -692,6 +746,12 @@ class Behaviour:
                 detail = (f"no {place.features['size']} {place.features['colour']} blob ({place.id}) "
                           f"in view for {t.observe:g} s")
             self._fail(OBJECT_NOT_SEEN, detail, now)
+        elif state == APPROACH and self.attempt is not None and self.attempt.phase == "check" \
+                and self.settings.localisation is not None \
+                and now - self.still_since > self.settings.localisation.check_wait:
+            log.info("%s: no fix at the checkpoint to %s within %g s: driving on by odometry", self.settings.robot,
+                     self.attempt.choice.object_id, self.settings.localisation.check_wait)
+            self._begin_approach(now, checkpoint=False)
         elif state == APPROACH and self.attempt is not None and self.attempt.phase == "measure" \
                 and now - self.attempt.stopped_at > t.observe:
             self._fail(OBJECT_NOT_SEEN, f"no blob in front (within {self.settings.adjustment.max_bearing:g} rad "

@@ -108,22 +108,47 @@ class Localisation:
     inlier_gate_per_m: float = 0.06
     max_rms: float = 0.05  # m, refined fit's position residual (RMS) above which it is refused
     max_shift: float = 0.6  # m, a fix farther than this from the odometry's guess is refused
-    max_turn: float = 0.9  # rad, likewise for the heading
+    max_turn: float = 1.3  # rad, likewise for the heading (the search turns reach 1 rad off)
     max_range: float = 2.0  # m, farther blobs are not ranged well enough to use
     single_landmark: bool = True  # fix the heading from one landmark when it is the only one
     single_range_gate: float = 0.15  # m, its measured and known range must agree this well
     min_change: float = 0.01  # m or rad: smaller corrections are not worth applying or logging
     interval: float = 1.0  # s between fixes while standing and waiting (observe fixes every frame)
     search: tuple[float, ...] = (0.5, -0.5, 1.0, -1.0)  # rad from the home heading, when nothing is seen
+    # On the way to an object: stop this far from it (object centre to the base front, m), where
+    # two or three objects are still in view at the observe neck angle, and re-localise (0: never).
+    checkpoint: float = 0.45
+    check_wait: float = 2.0  # s at the checkpoint waiting for a fix before driving on without one
+    # At the object: turn to face the chosen object's blob when it is more than face_tolerance off
+    # the axis (up to face_max, and only when it appears within face_gate of its known place).
+    face_tolerance: float = 0.06  # rad
+    face_max: float = 0.7  # rad
+    face_gate: float = 0.15  # m
+    max_face_turns: int = 2
 
     def check(self) -> None:
         for name, value in vars(self).items():
-            if name in ("geometry", "single_landmark", "search"):
+            if name in ("geometry", "single_landmark", "search", "max_face_turns"):
                 continue
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise BehaviourError(f"localisation setting {name} must be a number >= 0, got {value!r}")
         if not all(isinstance(v, (int, float)) and abs(v) <= math.pi for v in self.search):
             raise BehaviourError(f"localisation search headings must be within +-pi rad, got {self.search!r}")
+
+    def face(self, blob: Blob, place: Place, pose: Pose2D) -> float | None:
+        """The turn (rad, about the base centre) that puts ``blob`` straight ahead, if it should.
+
+        ``pose`` is the robot's playground pose; the blob must appear near ``place`` (the chosen
+        object's known place) so that a look-alike neighbour is not faced instead.
+        """
+        point = self.geometry.point(blob)
+        if point is None or not self.face_tolerance < abs(blob.bearing) <= self.face_max:
+            return None
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        wx, wy = pose.x + c * point[0] - s * point[1], pose.y + s * point[0] + c * point[1]
+        if math.hypot(wx - place.x, wy - place.y) > self.face_gate:
+            return None
+        return math.atan2(point[1], point[0])
 
     def gate(self, rng: float) -> float:
         return self.inlier_gate + self.inlier_gate_per_m * rng
