@@ -21,7 +21,7 @@ mounting:
   camera_offset: {forward: 0.035, up: 0.025}
   # The front edge of the base, x in the base frame: object distances (close / middle / far,
   # docs/architecture.md) are measured from it along the floor.
-  base_front: 0.08
+  base_front: 0.09            # = hw/<robot>.yaml geometry.base_front
 neck:
   joint: neck_tilt          # the name in sensor_msgs/JointState
   default: 0.45             # rad, used when no joint_states arrive

@@ -16,8 +16,8 @@ arguments:
   rtf: {default: 1, description: "real-time factor of the simulated hardware"}
   camera_size: {default: 320x240, description: rendered camera resolution}
   fps: {default: 10, description: camera frames per sim second}
-  state_dir: {default: /tmp/playmates-session, description: where journals and session files live}
-  fresh: {default: true, description: "start a new session (false resumes the one in state_dir; a respawned node always resumes only when false)"}
+  state_dir: {default: "/tmp/playmates-session/${setting}-${strategy}-${seed}", description: "where journals and session files live: the same arguments resume the same session"}
+  fresh: {default: false, description: "true clears the session at every (re)start of a node; for a new session that survives a respawn, give a new state_dir instead"}
   sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
 nodes:
   - name: sim
