@@ -227,3 +227,30 @@ def test_every_update_consumes_the_same_draws():
         Strategy(name).update(start(), r1, own=own, partner=partner)
         r2.random(update_draws(D))
         assert r1.random() == r2.random(), name
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=60, deadline=None)
+@given(name=st.sampled_from(STRATEGIES), variant=st.sampled_from(["table6", "text"]),
+       seed=st.integers(0, 2**32 - 1), own_sound=st.booleans(), partner_sound=st.booleans(),
+       o=st.integers(0, 23), a=st.integers(0, 23), po=st.integers(0, 23), pa=st.integers(0, 23))
+def test_any_update_stays_in_bounds_and_leaves_the_unused_action_alone(
+        name, variant, seed, own_sound, partner_sound, o, a, po, pa):
+    rng = np.random.default_rng(seed)
+    s = Saliencies(D, rng.random(D.n_values))
+    before = s.values.copy()
+    own = Interaction(D.objects[o].id, str(D.actions[a]), own_sound)
+    partner = Interaction(D.objects[po].id, str(D.actions[pa]), partner_sound, "partner")
+    Strategy(name, variant).update(s, rng, own=own, partner=partner)
+    assert np.all((s.values >= 0) & (s.values <= 1))
+    obj_rule, act_rule = TABLE6[name]
+    used = D.actions[a if act_rule.endswith("-own") else pa].action_type
+    other = [t for t in D.action_types if t != used][0]
+    untouched = [D.slot(attr.name, v) for attr in D.parameters[other] for v in attr.values]
+    if act_rule in ("follow-partner", "novelty-own") or (
+            act_rule == "goal-own" and own_sound) or (
+            act_rule == "goal-partner" and (partner_sound or variant == "text")):
+        assert np.array_equal(s.values[untouched], before[untouched])
