@@ -34,6 +34,7 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 OUTCOMES_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POSE_PERIOD_NS = 100_000_000
 GIL_SWITCH_INTERVAL = 0.0002  # s
+HOLD_POLL = 0.0005  # s between looks at a lagging driver's bus
 
 
 class SimBridgeNode(Node):
@@ -157,7 +158,15 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
         spinner.start()
         meter = RateMeter()
         report_at = time.perf_counter() + 10.0
+        held = False
         while not stop.is_set() and rclpy.ok():
+            if sim.lagging() is not None:
+                held = True
+                time.sleep(HOLD_POLL)
+                continue
+            if held:
+                held = False
+                sim.clock.resync()
             out = sim.step()
             node.publish_step(out)
             sim.clock.pace()
@@ -166,6 +175,7 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
             if time.perf_counter() >= report_at:
                 node.get_logger().info(
                     f"sim time {sim.clock.now:.1f} s, sustained real-time factor {meter.rtf(sim.clock.now_ns):.2f}"
+                    + (f", {sim.held_s:.1f} s held for late drivers so far" if sim.held_s >= 0.05 else "")
                 )
                 meter.reset(sim.clock.now_ns)
                 report_at = time.perf_counter() + 10.0

@@ -64,6 +64,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--no-timing", action="store_true", help="servos answer at once (no return delay or byte time)")
     p.add_argument("--render-inline", action="store_true",
                    help="draw camera frames in the bridge process instead of a worker process")
+    p.add_argument("--no-hold", action="store_true",
+                   help="never hold sim time for a dynamixel node that falls behind (default: hold while it is "
+                   "silent for more than 0.15 sim s, at most 2 s)")
     p.add_argument("--seed", type=int, default=0, help="seed of noise, rattles and probabilistic faults")
     p.add_argument("-v", "--verbose", action="store_true", help="log every outcome and fault")
     p.set_defaults(func=main)
@@ -93,7 +96,7 @@ def options_from_args(args: argparse.Namespace) -> SimOptions:
         cameras=not args.no_camera, camera_width=width, camera_height=height, fps=args.fps,
         lighting=args.lighting, image_noise=args.image_noise, audio=not args.no_audio,
         emulate_timing=not args.no_timing, seed=args.seed, render_process=not args.render_inline,
-        placements=placements,
+        placements=placements, hold_for_drivers=not args.no_hold,
     )
 
 

@@ -52,6 +52,10 @@ class SimClock:
         self.rtf = rtf
         self._wall0 = None
 
+    def resync(self) -> None:
+        """Restart pacing from the present instant (after the loop was held)."""
+        self._wall0 = None
+
     def pace(self) -> float:
         """Sleep until the wall catches up with sim time / rtf; return the seconds slept.
 

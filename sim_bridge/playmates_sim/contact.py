@@ -44,6 +44,22 @@ class Strike:
     executed: ExecutedAction
 
 
+@dataclass(frozen=True)
+class Miss:
+    """An executed motion that reached no object (a sweep through air, a grasp of nothing)."""
+
+    t: float
+    robot: str
+    action_type: str
+    measure: float  # poke: peak shoulder speed rad/s; grasp: final hand gap m
+    arm: str = ""
+
+    def describe(self) -> str:
+        if self.action_type == "poke":
+            return f"{self.arm} arm swept at {self.measure:.2f} rad/s and reached no object"
+        return f"grasp closed to {self.measure:.3f} m with no object between the arms"
+
+
 @dataclass
 class _ArmState:
     sweeping: bool = False
@@ -76,7 +92,7 @@ class ContactWatcher:
     robot: str
     arms: dict[str, _ArmState] = field(default_factory=lambda: {"left": _ArmState(), "right": _ArmState()})
     grasp: _GraspState = field(default_factory=_GraspState)
-    misses: list[tuple[float, str]] = field(default_factory=list)  # executed motions that reached nothing
+    misses: list[Miss] = field(default_factory=list)  # executed motions that reached nothing
 
     def update(self, t: float, body: Body, objects: tuple[WorldObject, ...]) -> list[Strike]:
         strikes = []
@@ -103,7 +119,7 @@ class ContactWatcher:
             state.peak = max(state.peak, speed)
         elif speed < STILL:
             if state.sweeping and not state.struck and state.peak > 0:
-                self.misses.append((t, f"{side} arm swept at {state.peak:.2f} rad/s and reached no object"))
+                self.misses.append(Miss(t, self.robot, "poke", state.peak, side))
             state.sweeping = False
             state.struck = False
             return None
@@ -146,7 +162,7 @@ class ContactWatcher:
             if -obj.radius <= front <= GRASP_REACH and abs(by) < g.start_gap / 2.0 and front < best:
                 target, best = obj, front
         if target is None:
-            self.misses.append((t, f"grasp closed to {gap:.3f} m with no object between the arms"))
+            self.misses.append(Miss(t, self.robot, "grasp", gap))
             return None
         executed = ExecutedAction("grasp", body.front_distance(target.x, target.y), gap)
         return Strike(t, self.robot, target.id, executed)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -71,6 +72,11 @@ class SimOptions:
     #: Start poses other than home: robot -> (x, y, yaw), or robot -> (object id, distance m)
     #: to stand facing that object with its centre ``distance`` m in front of the base.
     placements: dict = field(default_factory=dict)
+    #: Hold sim time while a robot's driver, once it has talked to its bus, falls silent for
+    #: more than ``hold_after`` s of sim time (it was not scheduled), up to ``hold_max`` s wall.
+    hold_for_drivers: bool = True
+    hold_after: float = 0.15
+    hold_max: float = 2.0
 
 
     def validate(self) -> None:
@@ -112,6 +118,9 @@ class Simulation:
         self._servo_faults: list[Fault] = [f for f in self.faults.faults if f.kind in SERVO_KINDS]
         self._started = False
         self.render_worker = None
+        # robot -> [packets seen, sim ns of the last new packet, wall s when the hold began or None, gave up]
+        self._traffic: dict[str, list] = {}
+        self.held_s = 0.0
 
     # -- life cycle --------------------------------------------------------------------------
 
@@ -213,7 +222,7 @@ class Simulation:
         self._apply_servo_faults(t)
         out.outcomes = self.world.step(self.clock.step)
         for outcome in out.outcomes:
-            if outcome.sound:
+            if outcome.sound and outcome.reached:
                 for robot, mic in self.microphones.items():
                     mic.sound(outcome.t, self.world.distance_to(robot, outcome.x, outcome.y))
         bodies = {r: s.body for r, s in self.world.robots.items()}
@@ -236,6 +245,41 @@ class Simulation:
             out.clock = True
             self._next_clock_ns = now_ns + self._clock_period_ns
         return out
+
+    def lagging(self) -> str | None:
+        """The robot whose driver has been silent too long in sim time, if the loop should wait for it.
+
+        Why: the world runs on sim time but a driver runs on the wall clock of a process a loaded
+        machine may not schedule; without waiting, its control loop would see the world jump
+        (joints overshoot, odometry lags) and outcomes would depend on the machine's load. A
+        driver that has never talked, or stays silent longer than ``hold_max`` of wall time
+        (stopped, killed), is not waited for.
+        """
+        o = self.options
+        if not o.hold_for_drivers:
+            return None
+        now_ns = self.clock.now_ns
+        for robot, bus in self.buses.items():
+            packets = bus.counters.packets
+            state = self._traffic.setdefault(robot, [0, now_ns, None, False])
+            if packets != state[0]:
+                if state[2] is not None:
+                    self.held_s += time.perf_counter() - state[2]
+                state[:] = [packets, now_ns, None, False]
+                continue
+            if packets == 0 or state[3] or now_ns - state[1] < o.hold_after * 1e9:
+                continue
+            wall = time.perf_counter()
+            if state[2] is None:
+                state[2] = wall
+            if wall - state[2] > o.hold_max:
+                state[3] = True
+                self.held_s += wall - state[2]
+                state[2] = None
+                log.warning("%s: its driver has been silent for %.1f s; the world runs on without it", robot, o.hold_max)
+                continue
+            return robot
+        return None
 
     def _servo_id(self, fault: Fault) -> int:
         desc = self.models[fault.robot].description

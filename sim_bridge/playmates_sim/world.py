@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 from playmates_sim import SimError
 from playmates_sim.bodies import Body, RobotModel
-from playmates_sim.contact import ContactWatcher, Strike
+from playmates_sim.contact import ContactWatcher, Miss, Strike
 from playmates_sim.layout import Layout, WorldObject
 from playmates_sim.settings import Setting
 
@@ -38,10 +38,19 @@ class Outcome:
     x: float  # where the sound comes from (the object), world frame
     y: float
 
+    @property
+    def reached(self) -> bool:
+        """False for a motion that reached no object (object_id is then "")."""
+        return bool(self.object_id)
+
     def action(self) -> str:
-        """The action string of docs/architecture.md, e.g. 'poke speed=fast distance=close'."""
+        """The action string of docs/architecture.md, e.g. 'poke speed=fast distance=close'.
+
+        A miss has no distance: 'poke speed=fast'.
+        """
         second = "speed" if self.action_type == "poke" else "width"
-        return f"{self.action_type} {second}={self.parameters[second]} distance={self.parameters['distance']}"
+        text = f"{self.action_type} {second}={self.parameters[second]}"
+        return f"{text} distance={self.parameters['distance']}" if "distance" in self.parameters else text
 
 
 @dataclass
@@ -94,10 +103,24 @@ class World:
                 slot.bus.step(dt)
                 slot.body.read_bus(slot.bus)
             slot.body.integrate(dt)
+            seen = len(slot.watcher.misses)
             for strike in slot.watcher.update(self.t, slot.body, self.objects):
                 new.append(self._judge(strike, slot.model))
+            for miss in slot.watcher.misses[seen:]:
+                new.append(self._miss(miss))
         self.outcomes.extend(new)
         return new
+
+    def _miss(self, miss: Miss) -> Outcome:
+        table = self.setting.environment.table
+        if miss.action_type == "poke":
+            parameters = {"speed": table.speed.classify(miss.measure)}
+        else:
+            parameters = {"width": table.width.classify(miss.measure)}
+        outcome = Outcome(miss.t, miss.robot, "", miss.action_type, parameters, math.nan, miss.measure,
+                          False, False, math.nan, math.nan)
+        log.info("%s: %s at %.3f s reached no object (%s)", miss.robot, outcome.action(), miss.t, miss.describe())
+        return outcome
 
     def _judge(self, strike: Strike, model: RobotModel) -> Outcome:
         env = self.setting.environment

@@ -30,7 +30,15 @@ class Running:
         self._thread = threading.Thread(target=self._run, daemon=True)
 
     def _run(self) -> None:
+        held = False
         while not self._stop.is_set():
+            if self.sim.lagging() is not None:  # as the bridge does: wait for a late driver
+                held = True
+                time.sleep(0.0005)
+                continue
+            if held:
+                held = False
+                self.sim.clock.resync()
             out = self.sim.step()
             self.outcomes += out.outcomes
             self.sim.clock.pace()

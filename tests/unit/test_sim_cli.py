@@ -101,3 +101,31 @@ def test_bad_setting_is_a_clear_error_and_exit_1(tmp_path, capsys):
 def test_out_of_range_options_are_refused_with_the_range(tmp_path, flag, value, name):
     with pytest.raises(SimError, match=f"{name} = .* out of range"):
         Simulation(parse(flag, value, "--link-dir", str(tmp_path)))
+
+
+def test_the_world_waits_for_a_driver_that_falls_silent_but_not_forever(tmp_path, caplog):
+    sim = Simulation(SimOptions(robots=("jimmy",), cameras=False, audio=False, link_dir=tmp_path, hold_max=0.2))
+    sim.start()
+    try:
+        counters = sim.buses["jimmy"].counters
+        for _ in range(100):
+            sim.step()
+        assert sim.lagging() is None  # no driver has ever talked: nothing to wait for
+        counters.packets += 1
+        assert sim.lagging() is None
+        for _ in range(20):  # 0.1 s of sim time: within a driver's normal silence
+            sim.step()
+        assert sim.lagging() is None
+        for _ in range(20):
+            sim.step()
+        assert sim.lagging() == "jimmy"  # 0.2 s silent: hold
+        counters.packets += 1
+        assert sim.lagging() is None  # it talked again: go on
+        for _ in range(40):
+            sim.step()
+        assert sim.lagging() == "jimmy"
+        time.sleep(0.25)
+        assert sim.lagging() is None  # silent past hold_max: it is gone, the world runs on
+        assert "silent" in caplog.text
+    finally:
+        sim.close()

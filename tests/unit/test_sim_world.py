@@ -133,5 +133,6 @@ def test_wheels_drive_the_pose_and_the_stop_decides_the_distance(make_world):
 
 def test_sweep_far_from_every_object_reaches_nothing(make_world):
     world = make_world("fast-poke")  # at home, 0.8 m from the row of objects
-    assert poke(world, 6.0) == []
-    assert world.robots["jimmy"].watcher.misses
+    [miss] = poke(world, 6.0)
+    assert (miss.reached, miss.object_id, miss.action(), miss.sound) == (False, "", "poke speed=fast", False)
+    assert miss.measure == pytest.approx(6.0, rel=0.05)
