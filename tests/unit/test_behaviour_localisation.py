@@ -125,6 +125,12 @@ def test_inconsistent_or_absent_landmarks_give_no_fix_rather_than_a_wrong_one():
     swapped = [Blob("pink" if b.colour == "green" else "green", b.size_class, b.bearing, b.distance) for b in blobs]
     result = estimate(swapped, PLAYGROUND.places, true, SETTINGS)
     assert isinstance(result, Rejection), result
+    # Three of them: two agree with each other, the third does not; two alone are not trusted.
+    result = estimate(swapped[:3], PLAYGROUND.places, true, SETTINGS)
+    assert isinstance(result, Rejection) and "only 2 of 3" in result.reason, result
+    # Two alone, swapped: they agree on a pose 0.48 m to the side, more than two are trusted with.
+    result = estimate(swapped[:2], PLAYGROUND.places, true, SETTINGS)
+    assert isinstance(result, Rejection) and "two objects alone" in result.reason, result
     # Two blobs whose separation the layout cannot have.
     two = [Blob("green", "small", 0.4, 0.7), Blob("pink", "large", -0.4, 0.7)]
     assert isinstance(estimate(two, PLAYGROUND.places, true, SETTINGS), Rejection)
@@ -292,3 +298,24 @@ def test_search_is_bounded_then_object_not_seen():
     rig.run_until(lambda: rig.fsm.state in ("done", "failed"), limit=120)
     assert rig.failures() == ["object_not_seen"]
     assert "after 2 search turns" in next(r for r in rig.reports() if r.failure).detail
+
+
+def test_turned_away_at_the_checkpoint_it_looks_around_relocalises_and_acts_on_the_right_object(caplog):
+    caplog.set_level("INFO", logger="playmates.behaviour.fsm")
+    rig = drift_rig(Localisation(geometry=RIG_GEOMETRY))
+    acts = where_it_acts(rig)
+    slipped = False
+    rig.start()
+    while not acts and rig.now < 120:
+        rig.step()
+        attempt = rig.fsm.attempt
+        if not slipped and attempt is not None and attempt.phase == "check":
+            # The wheels slipped on the way: truly turned 0.9 rad left, odometry none the wiser.
+            slipped = True
+            rig.pose = Pose2D(rig.pose.x, rig.pose.y, rig.pose.yaw + 0.9)
+    assert slipped and acts, rig.reports()[-3:]
+    messages = [r.getMessage() for r in caplog.records]
+    assert any("no fix at the checkpoint" in m and "to look (1/4)" in m for m in messages), messages
+    assert any("re-localised (approach" in m for m in messages)
+    object_id, ahead, aside = acts[0]
+    assert object_id == CHOICES[0].object_id and abs(ahead - 0.24) < 0.03 and abs(aside) < 0.04, acts

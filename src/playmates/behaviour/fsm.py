@@ -124,7 +124,8 @@ class Settings:
     standoff: Standoff = field(default_factory=Standoff)
     adjustment: Adjustment = field(default_factory=Adjustment)
     # Re-localising from the objects while standing still (localisation.py); None: odometry only.
-    localisation: Localisation | None = field(default_factory=Localisation)
+    # Its geometry must be the blob detector's camera model, so the node builds it (hw/camera.yaml).
+    localisation: Localisation | None = None
 
     def check(self) -> None:
         if not self.robot:
@@ -156,6 +157,7 @@ class Attempt:
     failures: int = 0
     phase: str = ""  # approach: checkpoint, check, navigate, neck, measure, nudge
     face_turns: int = 0  # turns made to face the object's blob
+    check_turns: int = 0  # turns made at the checkpoint to find objects to re-localise from
     steps: int = 0
     stopped_at: float = 0.0
     arrived: Pose2D | None = None  # where navigation stopped, before any adjustment
@@ -187,6 +189,7 @@ class Behaviour:
         self.search = 0  # search turns made in this observe
         self.seen_known = False  # a known object was in view in this look
         self.fixed_look = False  # ... and the robot re-localised from it
+        self.last_rejection = "no frame"  # why the last re-localisation was refused
         self.turns: TurnTaker | None = None
         if role.social:
             if not settings.partner:
@@ -310,8 +313,10 @@ class Behaviour:
                 self.corrections += 1
                 log.info("%s: re-localised (%s, correction %d): %s", self.settings.robot, self.state,
                          self.corrections, result.describe(prior))
-        elif result.matched:
-            log.debug("%s: not re-localised (%s): %s", self.settings.robot, self.state, result.reason)
+        else:
+            self.last_rejection = result.reason
+            if result.matched:
+                log.debug("%s: not re-localised (%s): %s", self.settings.robot, self.state, result.reason)
         return result
 
     def _home_heading(self) -> float:
@@ -549,6 +554,8 @@ class Behaviour:
         standoff, heading, loc = self.settings.standoff, self._home_heading(), self.settings.localisation
         goal = standoff.pose(self.origin, (place.x, place.y), nominal, heading)
         attempt.phase, attempt.steps, attempt.face_turns = "navigate", 0, 0
+        if checkpoint:
+            attempt.check_turns = 0
         if checkpoint and loc is not None and loc.checkpoint > 0 and self.pose is not None:
             # Odometry drifts on the way too: stop where several objects are still in view and
             # re-localise, then plan the rest of the way afresh.
@@ -749,9 +756,22 @@ class Behaviour:
         elif state == APPROACH and self.attempt is not None and self.attempt.phase == "check" \
                 and self.settings.localisation is not None \
                 and now - self.still_since > self.settings.localisation.check_wait:
-            log.info("%s: no fix at the checkpoint to %s within %g s: driving on by odometry", self.settings.robot,
-                     self.attempt.choice.object_id, self.settings.localisation.check_wait)
-            self._begin_approach(now, checkpoint=False)
+            attempt, loc = self.attempt, self.settings.localisation
+            if attempt.check_turns < len(loc.search) and self.pose is not None:
+                # Drift can turn the robot away from the row on the way: look around, bounded.
+                offset = loc.search[attempt.check_turns]
+                attempt.check_turns += 1
+                log.info("%s: no fix at the checkpoint to %s (%s): turning to %+.2f rad from the home heading "
+                         "to look (%d/%d)", self.settings.robot, attempt.choice.object_id, self.last_rejection,
+                         offset, attempt.check_turns, len(loc.search))
+                attempt.phase = "checkpoint"
+                self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, wrap(self._home_heading() + offset)),
+                                       self.settings.limits)
+                self._drive(self.pose, now)
+            else:
+                log.info("%s: no fix at the checkpoint to %s (%s): driving on by odometry", self.settings.robot,
+                         attempt.choice.object_id, self.last_rejection)
+                self._begin_approach(now, checkpoint=False)
         elif state == APPROACH and self.attempt is not None and self.attempt.phase == "measure" \
                 and now - self.attempt.stopped_at > t.observe:
             self._fail(OBJECT_NOT_SEEN, f"no blob in front (within {self.settings.adjustment.max_bearing:g} rad "

@@ -109,10 +109,14 @@ class Localisation:
     max_rms: float = 0.05  # m, refined fit's position residual (RMS) above which it is refused
     max_shift: float = 0.6  # m, a fix farther than this from the odometry's guess is refused
     max_turn: float = 1.3  # rad, likewise for the heading (the search turns reach 1 rad off)
+    max_shift_pair: float = 0.4  # m, the same bound for a fix from two objects only (no cross-check)
     max_range: float = 2.0  # m, farther blobs are not ranged well enough to use
+    # rad: a blob nearer the image's side edge (+-0.52 rad) may be cut by it, which shifts its
+    # centroid and so its bearing and distance: not used.
+    max_bearing: float = 0.48
     single_landmark: bool = True  # fix the heading from one landmark when it is the only one
     single_range_gate: float = 0.15  # m, its measured and known range must agree this well
-    min_change: float = 0.01  # m or rad: smaller corrections are not worth applying or logging
+    min_change: float = 0.02  # m or rad: smaller corrections are frame-to-frame noise, not drift
     interval: float = 1.0  # s between fixes while standing and waiting (observe fixes every frame)
     search: tuple[float, ...] = (0.5, -0.5, 1.0, -1.0)  # rad from the home heading, when nothing is seen
     # On the way to an object: stop this far from it (object centre to the base front, m), where
@@ -207,7 +211,8 @@ def match(blobs: Iterable[Blob], places: Sequence[Place], prior: Pose2D,
     for blob in blobs:
         place = table.get((blob.colour, blob.size_class))
         point = settings.geometry.point(blob)
-        if place is None or point is None or math.hypot(*point) > settings.max_range:
+        if place is None or point is None or math.hypot(*point) > settings.max_range \
+                or abs(blob.bearing) > settings.max_bearing:
             continue
         wx, wy = prior.x + c * point[0] - s * point[1], prior.y + s * point[0] + c * point[1]
         miss = math.hypot(wx - place.x, wy - place.y)
@@ -282,8 +287,10 @@ def estimate(blobs: Iterable[Blob], places: Sequence[Place], prior: Pose2D,
     if not hypotheses:
         return Rejection(f"the {n} objects in view are not where the layout has them relative to each other", n)
     count, _, pose, inliers = max(hypotheses, key=lambda h: (h[0], h[1]))
-    if count < 2 or (n >= 3 and 2 * count <= n):
-        return Rejection(f"only {count} of {n} objects in view agree on a pose (no majority)", n)
+    # Two that agree prove little when a third is in view and disagrees (two swapped labels agree
+    # with each other): with three or more in view, three must agree, and a strict majority.
+    if count < min(n, 3) or 2 * count <= n:
+        return Rejection(f"only {count} of {n} objects in view agree on a pose", n)
     used = [m for m, keep in zip(matches, inliers, strict=True) if keep]
     rejected = tuple(m.place.id for m, keep in zip(matches, inliers, strict=True) if not keep)
     refined = _refine(pose, used, settings)
@@ -291,7 +298,11 @@ def estimate(blobs: Iterable[Blob], places: Sequence[Place], prior: Pose2D,
     rms = math.sqrt(sum(e * e for e in errors) / len(errors))
     if rms > settings.max_rms:
         return Rejection(f"the fit leaves {rms:.3f} m of residual (more than {settings.max_rms:g} m)", n)
-    return _bounded(Fix(refined, tuple(m.place.id for m in used), rejected, rms), prior, settings, n)
+    fix = Fix(refined, tuple(m.place.id for m in used), rejected, rms)
+    if count == 2 and math.hypot(refined.x - prior.x, refined.y - prior.y) > settings.max_shift_pair:
+        return Rejection(f"two objects alone put the robot {math.hypot(refined.x - prior.x, refined.y - prior.y):.2f}"
+                         f" m from odometry's pose (more than {settings.max_shift_pair:g} m): not trusted", n)
+    return _bounded(fix, prior, settings, n)
 
 
 def _single(m: _Match, prior: Pose2D, settings: Localisation) -> Fix | Rejection:
