@@ -87,8 +87,17 @@ class Context:
         with self._lock:
             if self._graph is not None:
                 self._graph.close()
-            # Dropping the participant deletes every DDS entity of this context, so remote
-            # peers see our readers/writers disappear at once instead of after a lease.
+            participant = self._participant
+            if participant is not None:
+                # Delete the participant (and with it, in C, every entity of this context) now and
+                # in this order, instead of leaving it to Python's garbage collector, which may
+                # finalize readers, conditions and participants of a reference cycle in any order.
+                # Peers see our readers and writers disappear at once instead of after a lease.
+                # Python objects still holding handles get errors, never dangling memory.
+                try:
+                    participant._delete(participant._ref)
+                except Exception:  # noqa: BLE001  (already gone)
+                    pass
             self._participant = None
             self._topics = None
             self._guard = None

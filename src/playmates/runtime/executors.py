@@ -17,11 +17,11 @@ import time
 from collections.abc import Callable, Generator
 from typing import Any
 
-from cyclonedds.core import WaitSet
+from cyclonedds.core import DDSException, WaitSet
 
 from playmates.runtime import context as context_mod
 from playmates.runtime import messages
-from playmates.runtime.errors import DdsRuntimeError
+from playmates.runtime.errors import DdsRuntimeError, NotInitializedException
 from playmates.runtime.node import Node
 from playmates.runtime.rcutils_logger import RcutilsLogger
 from playmates.runtime.task import Future, Task
@@ -183,8 +183,17 @@ class Executor:
         return self._waitset
 
     def _wait(self, seconds: float) -> None:
-        waitset = self._sync_waitset()
-        waitset.wait(max(0, int(seconds * 1e9)))
+        if not self._context.ok():
+            return
+        try:
+            waitset = self._sync_waitset()
+            waitset.wait(max(0, int(seconds * 1e9)))
+        except (DDSException, NotInitializedException):
+            if self._context.ok():
+                raise
+            self._waitset = None  # deleted with the participant at shutdown
+            self._attached.clear()
+            return
         try:
             self._context.guard.set(False)
         except Exception:  # noqa: BLE001  (context shut down meanwhile)
