@@ -47,6 +47,16 @@ def test_params_file_sections_and_wildcards(tmp_path):
     assert args.parameters_for("/jenny/camera", "camera") == {"a": 1, "e": 4}
 
 
+def test_own_section_beats_wildcards_wherever_it_is_and_later_arguments_win(tmp_path):
+    f = tmp_path / "p.yaml"
+    f.write_text("camera:\n  ros__parameters:\n    rate: 5.0\n/**:\n  ros__parameters:\n    rate: 1.0\n    gain: 2.0\n")
+    g = tmp_path / "q.yaml"
+    g.write_text("/**:\n  ros__parameters:\n    gain: 3.0\n")
+    args = parse(["--ros-args", "-p", "rate:=9.0", "--params-file", str(f), "--params-file", str(g)])
+    assert args.parameters_for("/camera", "camera") == {"rate": 5.0, "gain": 3.0}
+    assert parse(["--ros-args", "--params-file", str(f), "-p", "rate:=9.0"]).parameters_for("/camera", "camera")["rate"] == 9.0
+
+
 def test_bad_params_files_name_the_file(tmp_path):
     with pytest.raises(ArgumentError, match="cannot read parameter file .*nope.yaml"):
         load_params_file(tmp_path / "nope.yaml")

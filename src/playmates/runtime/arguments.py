@@ -75,10 +75,19 @@ class RosArguments:
         return found
 
     def parameters_for(self, fq_node: str, node: str) -> dict[str, Any]:
+        """Overrides for one node: later arguments win; within one params file, the node's own
+        section wins over wildcard sections wherever they appear in the file."""
         out: dict[str, Any] = {}
+        groups: list[list[ParamRule]] = []
         for rule in self.params:
-            if _node_matches(rule.pattern, fq_node, node):
-                out.update(rule.values)
+            if groups and groups[-1][0].origin == rule.origin and rule.origin != "command line":
+                groups[-1].append(rule)
+            else:
+                groups.append([rule])
+        for group in groups:
+            for rule in sorted(group, key=lambda r: "*" not in r.pattern):
+                if _node_matches(rule.pattern, fq_node, node):
+                    out.update(rule.values)
         return out
 
 
