@@ -13,7 +13,8 @@ Runs the bridge's loop (playmates_sim.simulation.Simulation) as fast as it can (
 * with --dds: the moving case again with the bridge node publishing every frame, audio block,
   /clock tick and ground-truth pose over Cyclone DDS (serialisation and writes included); and
   once more as ``playmates sim`` runs, frames drawn and published by the render worker process
-  (the loop does not wait for it; the line says how many planned frames it had to drop).
+  on the other core (here the loop waits for the worker rather than dropping frames, so every
+  frame is drawn and the figure is what the bridge sustains without dropping any).
 
 Each line gives the ratio to the baseline of the same run. The figure to read is the moving
 case (with DDS when --dds is given): a real-time factor above 1 means CI can run the simulated
@@ -37,6 +38,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from playmates.dynamixel.control_table import AX12A, direction_bit_from_signed, speed_to_units
+from playmates_sim.render_worker import MAX_PENDING
 from playmates_sim.simulation import Simulation, SimOptions
 
 
@@ -85,6 +87,12 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
                 if moving and sim.clock.now >= next_animation:
                     _animate(sim, sim.clock.now, nod)
                     next_animation += 0.5
+                worker = sim.render_worker
+                if worker is not None:
+                    # Draw every frame: wait for the worker instead of letting it drop frames,
+                    # so the figure is the factor sustained with all of them drawn.
+                    while any(sent - done >= MAX_PENDING for sent, done in zip(worker.sent, worker.done)):
+                        time.sleep(0.0005)
                 out = sim.step()
                 frames += len(out.frames)
                 chunks += len(out.chunks)
@@ -102,8 +110,9 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
     rtf = seconds / wall
     if options.render_process:
         planned = frames_planned(seconds, options)
-        print(f"{'':22s} render worker drew {planned - overruns} of {planned} planned frames "
-              f"({overruns} dropped because it was behind)")
+        frames = planned - overruns  # drawn in the worker, not returned by step()
+        print(f"{'':22s} render worker drew {planned - overruns} of about {planned} planned frames "
+              f"({overruns} dropped)")
     extra = f", {frames / seconds:.1f} frames/s and {chunks * options_block(options) / seconds:.0f} audio samples/s (both robots) per sim second" if frames or chunks else ""
     print(f"{name:22s} real-time factor {rtf:6.2f}  ({seconds:.0f} sim s in {wall:.2f} wall s{extra})", flush=True)
     return rtf
@@ -148,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
         worker_options.render_process = True
         worker = run_case("as the bridge runs", args.seconds, worker_options, True, True)
         print(f"ratio to baseline: the bridge as it runs (render worker process + DDS) {worker / base:.3f}")
-        moving = dds
+        moving = worker
     print(f"sustained real-time factor (two robots, cameras {args.fps:g} fps, audio 16 kHz): {moving:.2f}")
     return 0
 
