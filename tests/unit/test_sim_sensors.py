@@ -160,3 +160,14 @@ def test_partner_robot_stands_in_the_picture(detector):
     result = VirtualCamera("jimmy").render(jimmy, LAYOUT.objects, [jenny])
     hidden = sorted(t.id for t in result.truth if t.visible_fraction < 0.2)
     assert hidden == ["large-pink", "small-pink"]
+
+
+def test_shipped_fault_files_load():
+    from playmates_sim.layout import worlds_dir
+
+    kinds = set()
+    for path in sorted(worlds_dir().glob("faults-*.yaml")):
+        kinds |= {f.kind for f in FaultSchedule.load(path).faults}
+    from playmates_sim.faults import KINDS
+
+    assert kinds == set(KINDS)  # between them, every kind of fault
