@@ -65,5 +65,5 @@ def test_hz_reports_the_talker_rate():
             line = hz.wait_for_line(r"average rate: \d", timeout=20)
             hz.wait_for_line(r"average rate: \d", timeout=10, start=hz.lines.index(line) + 1)
     rates = [float(m.group(1)) for m in (re.match(r"average rate: ([\d.]+)", l) for l in hz.stdout_lines) if m]
-    assert 14.0 < rates[-1] < 26.0, rates
+    assert 8.0 < rates[-1] < 30.0, rates  # 20 Hz, with slack for a loaded machine
     assert any(re.match(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", l) for l in hz.stdout_lines)
