@@ -318,6 +318,9 @@ class Simulation:
             elif fault.started and not fault.ended and fault.duration > 0 and t >= fault.at + fault.duration:
                 sid = self._servo_id(fault)
                 if fault.kind in ("servo_lost_reply", "servo_corrupt_checksum"):
+                    what = "dropped" if fault.kind == "servo_lost_reply" else "corrupted"
+                    log.warning("%s: %s ends; the bus has %s %d replies in all so far", fault.robot, fault.kind,
+                                what, getattr(bus.counters, what))
                     f = bus.faults.get(sid)
                     if f is not None:
                         f.drop_probability = 0.0 if fault.kind == "servo_lost_reply" else f.drop_probability
