@@ -110,7 +110,8 @@ class Clock:
 class ROSClock(Clock):
     """The ROS clock: system time, or the last /clock message while ros time is active."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, clock_type: ClockType = ClockType.ROS_TIME) -> None:
+        # Clock(clock_type=ROS_TIME) builds a ROSClock, which Python then initializes with it.
         super().__init__(clock_type=ClockType.ROS_TIME)
         self._ros_time_active = False
         self._override_ns = 0
