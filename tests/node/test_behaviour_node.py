@@ -22,10 +22,14 @@ from playmates.runtime.node import Node
 from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.places import load_playground
+from playmates.perception.camera import load_camera
 
 LATCHED = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-BASE_FRONT = 0.09  # hw/jimmy.yaml geometry.base_front
+# What the blob detector measures from (hw/camera.yaml): distance from mounting.base_front, bearing
+# from the optical centre (the behaviour re-localises from the blobs with the same model).
+CAMERA = load_camera()
+CAMERA_X = float(CAMERA.camera_position(0.3)[0])
 
 
 class ScriptedRobot:
@@ -115,10 +119,10 @@ class ScriptedRobot:
             dx, dy = ox - self.x, oy - self.y
             rx = math.cos(-self.yaw) * dx - math.sin(-self.yaw) * dy
             ry = math.sin(-self.yaw) * dx + math.cos(-self.yaw) * dy
-            bearing = math.atan2(ry, rx)
-            if rx > 0 and abs(bearing) < 0.7:
+            bearing = math.atan2(ry, rx - CAMERA_X)
+            if rx > CAMERA_X and abs(bearing) < 0.7:
                 msg.blobs.append(self.Blob(colour=place.features["colour"], size_class=place.features["size"],
-                                           bearing=bearing, distance=rx - BASE_FRONT, area=400))
+                                           bearing=bearing, distance=rx - CAMERA.base_front, area=400))
         return msg
 
     def run_until(self, predicate, timeout: float, what: str) -> None:
