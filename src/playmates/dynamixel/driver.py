@@ -19,6 +19,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from playmates.dynamixel.bus import Bus
@@ -132,6 +133,11 @@ class RobotDriver:
         self._twist_at: float | None = None
         self._wheel_command: dict[str, int] = {}
         self._last_tick: float | None = None
+        #: Owner's clock, read when wheel speeds are written (the node's sim or wall clock);
+        #: None uses the time of the tick.
+        self.clock: Callable[[], float] | None = None
+        self._odom_at: float | None = None
+        self._odom_speeds: tuple[float, ...] = ()
         self._torque_turn = -1
         self._lame_warned = False
         self.timed_out_twists = 0
@@ -225,6 +231,7 @@ class RobotDriver:
         if s.is_wheel:
             bus.write(s.id, "moving_speed", 0)
             self._wheel_command[s.name] = 0
+            self._wheels_written()
         else:
             cw, ccw = s.spec.limit_units()
             for side in ("cw", "ccw"):
@@ -282,7 +289,7 @@ class RobotDriver:
             self._handle_alarms(now)
             self._advance_action(now)
             self._drive(now)
-            self._integrate(dt)
+            self._integrate_until(now)
 
     def _read_all(self, now: float) -> None:
         for s in self.servos.values():
@@ -403,6 +410,7 @@ class RobotDriver:
             else:
                 self.bus.write(s.id, "moving_speed", 0)
                 self._wheel_command[s.name] = 0
+                self._wheels_written()
             self.bus.write(s.id, "torque_enable", 1)
         except DynamixelError as exc:
             s.last_problem = f"recovery failed: {exc}"
@@ -444,6 +452,7 @@ class RobotDriver:
             self.bus.sync_write("moving_speed", ids)
             for w in self.robot.wheels:
                 self._wheel_command[w.name] = 0
+            self._wheels_written()
 
     # -- arm actions ------------------------------------------------------------------------------
 
@@ -576,6 +585,7 @@ class RobotDriver:
                 self.bus.sync_write("moving_speed", commands)
             except DynamixelError as exc:
                 log.error("wheel command failed: %s", exc)
+            self._wheels_written()
 
     def _wheel_ok(self, s: ServoState) -> bool:
         # A wheel that missed even its last reply is not trusted to drive: a few cycles of the
@@ -589,10 +599,34 @@ class RobotDriver:
             return 0.0
         return s.spec.direction * signed_from_direction_bit(s.speed) / 1023.0 * self.geometry.max_speed
 
-    def _integrate(self, dt: float) -> None:
+    def _commanded_speed(self, name: str) -> float:
+        """The wheel speed (rad/s, + forward) last written to wheel ``name``."""
+        units = self._wheel_command.get(name, 0)
+        spec = self.servos[name].spec
+        return spec.direction * signed_from_direction_bit(units) / 1023.0 * self.geometry.max_speed
+
+    def _wheels_written(self) -> None:
+        """Wheel speeds changed just now: close the odometry interval at the write's time."""
+        t = self.clock() if self.clock is not None else (self._last_tick or 0.0)
+        self._integrate_until(t)
+        self._odom_speeds = tuple(self._commanded_speed(w.name) for w in self.robot.wheels)
+
+    def _integrate_until(self, t: float) -> None:
+        """Dead reckoning up to ``t`` from the wheel speeds in force since the last interval.
+
+        The speeds are the commanded ones, each from the moment it was written: in wheel mode an
+        AX-12 turns at what it was told (its present speed echoes the command), and integrating
+        speeds read at the next cycle over the cycle before drifts by speed x bus latency at
+        every start and stop, which under load added up to decimetres within a minute.
+        """
         if len(self.robot.wheels) != 2:
             return
-        left, right = (self.wheel_speed(w.name) for w in self.robot.wheels)
+        if self._odom_at is None or t < self._odom_at:
+            self._odom_at = t if self._odom_at is None else self._odom_at
+            return
+        dt = t - self._odom_at
+        self._odom_at = t
+        left, right = self._odom_speeds or (0.0, 0.0)
         for w, v in zip(self.robot.wheels, (left, right)):
             self.wheel_angle[w.name] += v * dt
         self.odometry.update(left, right, dt)

@@ -46,6 +46,7 @@ class DynamixelNode(Node):
             raise DynamixelError(f"rate {rate} must be in (0, 200] Hz and diagnostics_rate {diag_rate} in (0, rate]")
         self.robot = load_robot(robot_name)
         self.driver = RobotDriver.open(self.robot, port or None, latency_ms if latency_ms > 0 else None)
+        self.driver.clock = self.now_s  # odometry intervals end when wheel speeds are written
         missing = self.driver.start()
         where = self.driver.bus.port.port_name
         if missing:
