@@ -61,3 +61,12 @@ def test_listener_survives_publisher_restart():
                 listener.wait_for_publishers(1)
                 listener.wait_for(before + 2)
             wait_until(lambda: listener.sub.get_publisher_count() == 0, 10, what="publisher gone")
+
+
+def test_sigterm_stops_a_spinning_node_cleanly():
+    import signal
+
+    with start_demo("talker", "-p", "rate:=20.0", "-p", "topic:=/term") as talker:
+        talker.wait_for_line("Publishing #1", timeout=30)
+        talker.proc.send_signal(signal.SIGTERM)
+        assert talker.wait_exit(10) == 0  # ExternalShutdownException ends spin(), not a kill
