@@ -41,6 +41,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--setting", default="act50-obj50",
                    help="setting name in sim_bridge/worlds/ or a YAML path (default: act50-obj50); --list-settings lists them")
     p.add_argument("--list-settings", action="store_true", help="print the shipped settings and exit")
+    p.add_argument("--plot", type=Path, metavar="FILE",
+                   help="draw a map of the setting (objects, sound-makers, robots, acting distances) to FILE and exit")
     p.add_argument("--robots", nargs="+", default=["jimmy", "jenny"], metavar="ROBOT",
                    help="robots to simulate, each with hw/<robot>.yaml (default: jimmy jenny)")
     p.add_argument("--rtf", type=float, default=1.0,
@@ -107,6 +109,16 @@ def main(args: argparse.Namespace) -> int:
     if args.list_settings:
         for name, description in list_settings():
             print(f"{name:14s} {description}")
+        return 0
+    if args.plot:
+        from playmates_sim.bodies import load_robot
+        from playmates_sim.plot import plot_setting
+        from playmates_sim.settings import load_setting
+
+        robots = tuple(r for item in args.robots for r in item.replace(",", " ").split())
+        models = {r: load_robot(r) for r in robots}
+        setting = load_setting(args.setting, table=models[robots[0]].table)
+        print(plot_setting(setting, models, args.plot))
         return 0
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="[%(levelname)s] [%(name)s]: %(message)s")

@@ -129,3 +129,9 @@ def test_the_world_waits_for_a_driver_that_falls_silent_but_not_forever(tmp_path
         assert "silent" in caplog.text
     finally:
         sim.close()
+
+
+def test_plot_draws_the_setting(tmp_path, capsys):
+    out = tmp_path / "map.png"
+    assert main(["sim", "--setting", "study-obj25", "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
