@@ -16,7 +16,8 @@ import sys
 from typing import Any
 
 from playmates.dynamixel import DynamixelError, RobotDriver, load_robot
-from playmates_ros.ros import Node, QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data, run
+from playmates_ros.qos import EVENTS, SENSOR
+from playmates_ros.ros import Node, get_message, run
 
 ArmAction = get_message("playmates_msgs/msg/ArmAction")
 ArmStatus = get_message("playmates_msgs/msg/ArmStatus")
@@ -27,7 +28,6 @@ DiagnosticArray = get_message("diagnostic_msgs/msg/DiagnosticArray")
 DiagnosticStatus = get_message("diagnostic_msgs/msg/DiagnosticStatus")
 KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
 
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class DynamixelNode(Node):
@@ -51,12 +51,12 @@ class DynamixelNode(Node):
         where = self.driver.bus.port.port_name
         if missing:
             self.get_logger().error(f"servos not answering on {where}: {', '.join(missing)}; running without them")
-        self.status_pub = self.create_publisher(ArmStatus, "arm/status", RELIABLE)
-        self.joints_pub = self.create_publisher(JointState, "joint_states", qos_profile_sensor_data)
-        self.odom_pub = self.create_publisher(Odometry, "odom", qos_profile_sensor_data)
+        self.status_pub = self.create_publisher(ArmStatus, "arm/status", EVENTS)
+        self.joints_pub = self.create_publisher(JointState, "joint_states", SENSOR)
+        self.odom_pub = self.create_publisher(Odometry, "odom", SENSOR)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(ArmAction, "arm/action", self.on_action, RELIABLE)
-        self.create_subscription(Twist, "cmd_vel", self.on_cmd_vel, RELIABLE)
+        self.create_subscription(ArmAction, "arm/action", self.on_action, EVENTS)
+        self.create_subscription(Twist, "cmd_vel", self.on_cmd_vel, EVENTS)
         self.create_timer(1.0 / rate, self.on_tick)
         self.create_timer(1.0 / diag_rate, self.on_diagnostics)
         self.get_logger().info(

@@ -26,14 +26,8 @@ from playmates.journal import InteractionJournal, JournalError
 from playmates.learner import CLASSIFIERS, Learner
 from playmates.metrics import evaluate
 from playmates_ros.records import record_from_msg
-from playmates_ros.ros import (
-    DurabilityPolicy,
-    Node,
-    QoSProfile,
-    ReliabilityPolicy,
-    get_message,
-    run,
-)
+from playmates_ros.qos import MODEL, RECORDS
+from playmates_ros.ros import Node, get_message, run
 
 InteractionMsg = get_message("playmates_msgs/msg/Interaction")
 InteractionAck = get_message("playmates_msgs/msg/InteractionAck")
@@ -45,10 +39,6 @@ KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
 Empty = get_message("std_msgs/msg/Empty")
 GroundTruthObjects = get_message("playmates_msgs/msg/GroundTruthObjects")
 
-RECORDS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 NAN = float("nan")
 
 
@@ -92,15 +82,15 @@ class LearnerNode(Node):
         except JournalError as exc:
             raise SystemExit(f"learner: {exc}") from None
 
-        self.ack_pub = self.create_publisher(InteractionAck, "interactions/ack", RECORDS_QOS)
-        self.model_pub = self.create_publisher(ModelState, "learner/model", LATCHED)
-        self.predictions_pub = self.create_publisher(Predictions, "learner/predictions", LATCHED)
-        self.decision_pub = self.create_publisher(Decision, "learner/decision", LATCHED)
-        self.create_subscription(InteractionMsg, "interactions", self.on_interaction, RECORDS_QOS)
+        self.ack_pub = self.create_publisher(InteractionAck, "interactions/ack", RECORDS)
+        self.model_pub = self.create_publisher(ModelState, "learner/model", MODEL)
+        self.predictions_pub = self.create_publisher(Predictions, "learner/predictions", MODEL)
+        self.decision_pub = self.create_publisher(Decision, "learner/decision", MODEL)
+        self.create_subscription(InteractionMsg, "interactions", self.on_interaction, RECORDS)
         self.create_subscription(Empty, "learner/train", lambda _msg: self.train("on request"), 10)
         if self.evaluate_enabled:
             self.create_subscription(GroundTruthObjects, "/sim/ground_truth/objects",
-                                     self.on_ground_truth, LATCHED)
+                                     self.on_ground_truth, MODEL)
 
         resumed = 0
         for record in self.journal:

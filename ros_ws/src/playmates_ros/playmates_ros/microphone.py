@@ -18,10 +18,10 @@ import numpy as np
 from playmates.perception import PerceptionError
 from playmates.perception.devices import import_sounddevice, resolve_microphone
 from playmates.perception.sound import load_audio_config
-from playmates_ros.ros import Duration, Node, QoSProfile, ReliabilityPolicy, get_message, run
+from playmates_ros.qos import AUDIO
+from playmates_ros.ros import Duration, Node, get_message, run
 
 AudioChunk = get_message("playmates_msgs/msg/AudioChunk")
-AUDIO_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class MicrophoneNode(Node):
@@ -41,7 +41,7 @@ class MicrophoneNode(Node):
                                   f"{self.rate}, {self.channels}, {self.block}")
         sd = import_sounddevice()
         index = resolve_microphone(sd, self.device, self.rate, self.channels)
-        self.pub = self.create_publisher(AudioChunk, "audio", AUDIO_QOS)
+        self.pub = self.create_publisher(AudioChunk, "audio", AUDIO)
         # PortAudio calls back in its own thread; a queue hands blocks to the executor thread.
         self.blocks: queue.Queue[tuple[np.ndarray, Any]] = queue.Queue(maxsize=200)
         self.overflows = 0

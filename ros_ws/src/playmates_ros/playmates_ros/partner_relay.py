@@ -11,22 +11,14 @@ from typing import Any
 
 from playmates.relay import PartnerRelay, RelayError
 from playmates_ros.records import msg_from_record, record_from_msg
-from playmates_ros.ros import (
-    DurabilityPolicy,
-    Node,
-    QoSProfile,
-    ReliabilityPolicy,
-    get_message,
-    run,
-)
+from playmates_ros.qos import RECORDS
+from playmates_ros.ros import Node, get_message, run
 
 Interaction = get_message("playmates_msgs/msg/Interaction")
 DiagnosticArray = get_message("diagnostic_msgs/msg/DiagnosticArray")
 DiagnosticStatus = get_message("diagnostic_msgs/msg/DiagnosticStatus")
 KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
 
-RECORDS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class PartnerRelayNode(Node):
@@ -41,9 +33,9 @@ class PartnerRelayNode(Node):
         except RelayError as exc:
             raise SystemExit(f"partner_relay: {exc}") from None
         source = f"/{partner}/interactions"
-        self.observations = self.create_publisher(Interaction, "partner/observation", RECORDS_QOS)
+        self.observations = self.create_publisher(Interaction, "partner/observation", RECORDS)
         self.diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(Interaction, source, self.on_record, RECORDS_QOS)
+        self.create_subscription(Interaction, source, self.on_record, RECORDS)
         self.create_timer(0.2, self.on_tick)
         self.create_timer(1.0, self.publish_diagnostics)
         self._gaps_reported = 0

@@ -17,14 +17,13 @@ import numpy as np
 
 from playmates.perception import PerceptionError
 from playmates.perception.sound import SoundDetector, load_audio_config
-from playmates_ros.ros import Node, QoSProfile, ReliabilityPolicy, Time, get_message, run
+from playmates_ros.qos import AUDIO, EVENTS
+from playmates_ros.ros import Node, Time, get_message, run
 
 AudioChunk = get_message("playmates_msgs/msg/AudioChunk")
 SoundEventMsg = get_message("playmates_msgs/msg/SoundEvent")
 SetParametersResult = get_message("rcl_interfaces/msg/SetParametersResult")
 
-AUDIO_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-EVENTS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class SoundDetectorNode(Node):
@@ -42,8 +41,8 @@ class SoundDetectorNode(Node):
             values[f.name] = self.declare_parameter(f.name, default).value
         self.detector = SoundDetector(settings.with_values(**values))
         self.add_on_set_parameters_callback(self.on_parameters)
-        self.events_pub = self.create_publisher(SoundEventMsg, "sound_events", EVENTS_QOS)
-        self.create_subscription(AudioChunk, "audio", self.on_audio, AUDIO_QOS)
+        self.events_pub = self.create_publisher(SoundEventMsg, "sound_events", EVENTS)
+        self.create_subscription(AudioChunk, "audio", self.on_audio, AUDIO)
         self._warned = set()
         st = self.detector.settings
         self.get_logger().info(
