@@ -308,7 +308,9 @@ class Behaviour:
         if isinstance(result, Fix):
             self.fixed_look = True
             shift = math.hypot(result.pose.x - prior.x, result.pose.y - prior.y)
-            if shift >= loc.min_change or abs(wrap(result.pose.yaw - prior.yaw)) >= loc.min_change:
+            # Waiting at home, frame after frame: twice the threshold, so noise does not flap it.
+            least = loc.min_change * (2.0 if self.state in (WAIT_TURN, OBSERVE_PARTNER) else 1.0)
+            if shift >= least or abs(wrap(result.pose.yaw - prior.yaw)) >= least:
                 self.origin = corrected_origin(result.pose, self.pose)
                 self.corrections += 1
                 log.info("%s: re-localised (%s, correction %d): %s", self.settings.robot, self.state,
