@@ -174,6 +174,19 @@ def test_cli_args_outside_ros_args_are_ignored_like_rcl_with_a_warning(context, 
     assert "not inside a --ros-args section" in capfd.readouterr().err
 
 
+def test_shutdown_from_a_callback_runs_nothing_after_it(context):
+    node = Node("quitter", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    pub = node.create_publisher(String, "bye", 10)
+    calls = []
+    node.create_timer(0.01, lambda: (calls.append("first"), context.shutdown()))
+    node.create_timer(0.01, lambda: (calls.append("second"), pub.publish(String(data="x"))))
+    with pytest.raises(ExternalShutdownException):
+        _spin_until(executor, lambda: False)
+    assert calls == ["first"]
+
+
 def test_shutdown_stops_spinning_and_creation(context):
     node = Node("late", context=context)
     executor = SingleThreadedExecutor(context=context)

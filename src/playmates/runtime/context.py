@@ -6,6 +6,7 @@ takes no Cyclone participant index. Shutdown wakes every executor waiting on the
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import threading
@@ -75,7 +76,13 @@ class Context:
     def ok(self) -> bool:
         return self._ok
 
-    def shutdown(self) -> None:
+    def shutdown(self, *, defer_teardown: bool = False) -> None:
+        """Shut down: ok() turns False, waiting executors wake, DDS entities are deleted.
+
+        From a signal handler the deletion is deferred (``defer_teardown``): the handler runs
+        between two bytecodes of whatever the main thread was doing, maybe halfway through a
+        callback that is about to publish; the executor (or interpreter exit) tears down later.
+        """
         with self._lock:
             if not self._ok:
                 raise RuntimeError("Context must be initialized before it can be shutdown")
@@ -84,7 +91,14 @@ class Context:
         for cb in callbacks:
             cb()
         self.wake()
+        if not defer_teardown:
+            self.teardown()
+
+    def teardown(self) -> None:
+        """Delete this context's DDS participant and everything in it (idempotent)."""
         with self._lock:
+            if self._ok:
+                return
             if self._graph is not None:
                 self._graph.close()
             participant = self._participant
@@ -188,7 +202,14 @@ def get_default_context() -> Context:
 
 
 def _shutdown_all() -> None:
-    _default_context.try_shutdown()
+    ctx = _default_context
+    if ctx.ok():
+        ctx.shutdown(defer_teardown=True)
+
+
+@atexit.register
+def _teardown_at_exit() -> None:
+    _default_context.teardown()
 
 
 def _on_sigint(signum: int, frame: Any) -> None:

@@ -128,12 +128,14 @@ class Executor:
         the whole ready set keeps latency low and never starves a topic).
         """
         if self._context.ok() is False:
+            self._context.teardown()  # deferred by a signal handler; nothing runs callbacks now
             raise ExternalShutdownException()
         deadline = None if timeout_sec is None or timeout_sec < 0 else time.monotonic() + timeout_sec
         while True:
             if self._run_ready():
                 return
             if not self._context.ok():
+                self._context.teardown()
                 raise ExternalShutdownException()
             if self._is_shutdown:
                 return
@@ -211,11 +213,16 @@ class Executor:
     def _run_ready(self) -> bool:
         """Run every ready subscription, timer and task once; True if anything ran."""
         did = False
+        ok = self._context.ok
         for node in self.get_nodes():
             for sub in list(node._subscriptions):
+                if not ok():
+                    return True  # shut down from a callback: run nothing more
                 did |= self._take_and_dispatch(node, sub)
         for node in self.get_nodes():
             for timer in list(node._timers):
+                if not ok():
+                    return True
                 if timer.is_ready():
                     timer._mark_called()
                     did = True
@@ -250,7 +257,7 @@ class Executor:
                     node.get_logger().error(f"dropped a sample on {sub.topic}: {exc}")
                     continue
             self._call(node, f"subscription callback of {sub.topic}", sub.callback, msg)
-            if sub.handle is None:
+            if sub.handle is None or not self._context.ok():
                 break
         return True
 
