@@ -98,7 +98,8 @@ def simulation(tmp_path):
     made = []
 
     def make(setting: str, rtf: float, faults: FaultSchedule | None = None, at: tuple[float, float] | None = None):
-        sim = Simulation(SimOptions(setting=setting, robots=("jimmy",), rtf=rtf, link_dir=tmp_path,
+        # The driver here ticks every 10 ms of wall time: hold the world after 0.05 s of sim time without it.
+        sim = Simulation(SimOptions(setting=setting, robots=("jimmy",), rtf=rtf, link_dir=tmp_path, hold_after=0.05,
                                     cameras=False, audio=False), faults)
         sim.start()
         if at is not None:
@@ -151,7 +152,7 @@ def test_stopping_at_each_distance_is_classified(simulation):
             drive_to(run, driver, 0.40 - nominal, speed=0.05)
             got += [(o.object_id, o.parameters["distance"], o.distance_m) for o in act(run, driver, "poke", "medium", 7 + i)]
     assert [g[:2] for g in got] == [("large-pink", "far"), ("large-pink", "middle"), ("large-pink", "close")]
-    assert [g[2] for g in got] == pytest.approx([0.24, 0.17, 0.10], abs=0.025)
+    assert [g[2] for g in got] == pytest.approx([0.24, 0.17, 0.10], abs=0.03)  # bins are 0.035 either side
 
 
 def test_servo_faults_show_up_in_the_driver(simulation):
