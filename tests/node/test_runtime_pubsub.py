@@ -63,6 +63,13 @@ def test_listener_survives_publisher_restart():
             wait_until(lambda: listener.sub.get_publisher_count() == 0, 10, what="publisher gone")
 
 
+def test_destroyed_subscription_unmatches_at_once():
+    with TopicPublisher("/gone", "std_msgs/msg/String") as pub, TopicListener("/gone", "std_msgs/msg/String") as sub:
+        pub.wait_for_subscribers(1)
+        sub.node.destroy_subscription(sub.sub)
+        wait_until(lambda: pub.pub.get_subscription_count() == 0, 10, what="the subscription to unmatch")
+
+
 def test_sigterm_stops_a_spinning_node_cleanly():
     import signal
 

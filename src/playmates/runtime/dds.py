@@ -141,7 +141,9 @@ class RawWriter:
         return self.writer.guid.bytes
 
     def close(self) -> None:
-        self.writer = None  # type: ignore[assignment]  # cyclonedds deletes on collection
+        # Delete now, not when Python collects it: peers see the writer go at once (as with rclpy).
+        _delete(self.writer)
+        self.writer = None  # type: ignore[assignment]
 
 
 class RawReader:
@@ -171,5 +173,17 @@ class RawReader:
         return self.reader.guid.bytes
 
     def close(self) -> None:
+        _delete(self.condition)
+        _delete(self.reader)
         self.condition = None  # type: ignore[assignment]
         self.reader = None  # type: ignore[assignment]
+
+
+def _delete(entity: Any) -> None:
+    """dds_delete an entity now; a later collection of the Python object is then a no-op error."""
+    if entity is None:
+        return
+    try:
+        entity._delete(entity._ref)
+    except Exception:  # noqa: BLE001  (already deleted with its participant)
+        pass
