@@ -110,6 +110,7 @@ class Bus:
                 stats.transactions += 1
                 if attempt:
                     stats.retries += 1
+                self._release_sdk_flag()
                 try:
                     result, error, value = call()
                 except (IndexError, TypeError):
@@ -209,6 +210,7 @@ class Bus:
         label = f"write of {what or f'{len(data)} byte(s) at {address}'}"
         if dxl_id == BROADCAST_ID or dxl_id in self.silent_writes:
             with self.lock:
+                self._release_sdk_flag()
                 result = self.packet.writeTxOnly(self.port, dxl_id, address, len(data), list(data))
             if result != COMM_SUCCESS:
                 raise DynamixelError(f"servo id {dxl_id}: {label} could not be sent: {self.packet.getTxRxResult(result)}")
@@ -237,6 +239,7 @@ class Bus:
                 chunk += int(v).to_bytes(item.size, "little")
             group.addParam(dxl_id, list(chunk))
         with self.lock:
+            self._release_sdk_flag()
             result = group.txPacket()
         if result != COMM_SUCCESS:
             raise DynamixelError(f"sync write of {', '.join(names)} could not be sent: {self.packet.getTxRxResult(result)}")
@@ -256,7 +259,18 @@ class Bus:
     def action(self, dxl_id: int = BROADCAST_ID) -> None:
         """ACTION: every servo (broadcast) executes its registered write at once."""
         with self.lock:
+            self._release_sdk_flag()
             self.packet.action(self.port, dxl_id)
+
+    def _release_sdk_flag(self) -> None:
+        """Clear the SDK's own "port in use" flag before a transaction (caller holds the lock).
+
+        The SDK sets ``is_using`` in txPacket and clears it at the end of rxPacket; a reply it
+        chokes on (IndexError on a short packet, caught in _transact) leaves it set, and from
+        then on every transaction fails with "Port is in use!" for good. Our lock is what keeps
+        transactions apart, so the flag is redundant here and is reset.
+        """
+        self.port.is_using = False
 
     @staticmethod
     def _check(item: Item, value: int) -> None:
