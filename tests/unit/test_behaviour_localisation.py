@@ -319,3 +319,22 @@ def test_turned_away_at_the_checkpoint_it_looks_around_relocalises_and_acts_on_t
     assert any("re-localised (approach" in m for m in messages)
     object_id, ahead, aside = acts[0]
     assert object_id == CHOICES[0].object_id and abs(ahead - 0.24) < 0.03 and abs(aside) < 0.04, acts
+
+
+def test_wheels_that_do_not_turn_while_odometry_counts_are_named(caplog):
+    caplog.set_level("INFO", logger="playmates.behaviour.fsm")
+
+    @dataclass
+    class StuckRig(DriftRig):
+        """Odometry integrates what was commanded; the robot itself never moves."""
+
+        def step(self, dt: float = 0.05) -> None:
+            stay = self.pose
+            super().step(dt)
+            self.pose = stay
+
+    rig = StuckRig(drift_rig(Localisation(geometry=RIG_GEOMETRY)).fsm)
+    rig.start()
+    rig.run_until(lambda: any("wheels turning" in r.getMessage() for r in caplog.records), limit=60)
+    message = next(r.getMessage() for r in caplog.records if "wheels turning" in r.getMessage())
+    assert "moved 0.00 m" in message

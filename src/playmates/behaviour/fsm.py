@@ -158,6 +158,7 @@ class Attempt:
     phase: str = ""  # approach: checkpoint, check, navigate, neck, measure, nudge
     face_turns: int = 0  # turns made to face the object's blob
     check_turns: int = 0  # turns made at the checkpoint to find objects to re-localise from
+    leg_from: Pose2D | None = None  # the playground pose the approach started from
     steps: int = 0
     stopped_at: float = 0.0
     arrived: Pose2D | None = None  # where navigation stopped, before any adjustment
@@ -285,9 +286,12 @@ class Behaviour:
             if taken >= self.attempt.stopped_at + self.settings.adjustment.settle:
                 self._adjust(frame, now)
         elif self.state == APPROACH and self.attempt is not None and self.attempt.phase == "check":
-            if taken >= self.still_since + self.settings.adjustment.settle \
-                    and isinstance(self._relocalise(frame, now), Fix):
-                self._begin_approach(now, checkpoint=False)
+            if taken >= self.still_since + self.settings.adjustment.settle and self.pose is not None:
+                believed = compose(self.origin, self.pose)
+                fix = self._relocalise(frame, now)
+                if isinstance(fix, Fix):
+                    self._check_wheels(believed, fix.pose)
+                    self._begin_approach(now, checkpoint=False)
         elif self.state in (WAIT_TURN, OBSERVE_PARTNER) and self.motion is None \
                 and taken >= self.still_since + self.settings.adjustment.settle:
             # Standing at home between turns: a good moment to check where home really is.
@@ -320,6 +324,17 @@ class Behaviour:
             if result.matched:
                 log.debug("%s: not re-localised (%s): %s", self.settings.robot, self.state, result.reason)
         return result
+
+    def _check_wheels(self, believed: Pose2D, seen: Pose2D) -> None:
+        """Say so when odometry drove far and the camera says the robot hardly moved."""
+        start = self.attempt.leg_from if self.attempt is not None else None
+        if start is None:
+            return
+        driven = math.hypot(believed.x - start.x, believed.y - start.y)
+        moved = math.hypot(seen.x - start.x, seen.y - start.y)
+        if driven > 0.15 and moved < 0.25 * driven:
+            log.warning("%s: odometry says it drove %.2f m towards the checkpoint, the objects say it moved "
+                        "%.2f m: are the wheels turning?", self.settings.robot, driven, moved)
 
     def _home_heading(self) -> float:
         """The home heading in the odometry frame (0 until a correction)."""
@@ -558,6 +573,7 @@ class Behaviour:
         attempt.phase, attempt.steps, attempt.face_turns = "navigate", 0, 0
         if checkpoint:
             attempt.check_turns = 0
+            attempt.leg_from = compose(self.origin, self.pose) if self.pose is not None else None
         if checkpoint and loc is not None and loc.checkpoint > 0 and self.pose is not None:
             # Odometry drifts on the way too: stop where several objects are still in view and
             # re-localise, then plan the rest of the way afresh.
