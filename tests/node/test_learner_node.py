@@ -64,8 +64,10 @@ def test_learner_journals_acks_trains_and_resumes_after_a_kill(tmp_path):
                     pub.publish(msg_from_record(record))
                 acks.wait_for(8, timeout=20)
                 assert sorted(a.sequence for a in acks.messages) == list(range(1, 9))
-                spin_until([models], lambda: any(m.version == 1 for m in models.messages), 20, "model v1")
-                model = [m for m in models.messages if m.version == 1][-1]
+                # Scored once the world's truth has reached the learner (it may come after v1).
+                spin_until([models], lambda: any(m.version == 1 and m.test_cases for m in models.messages),
+                           20, "model v1 scored against the ground truth")
+                model = [m for m in models.messages if m.version == 1 and m.test_cases][-1]
                 assert model.trained and model.examples == 8 and model.test_cases == 72
                 assert 0.0 <= model.recall <= 1.0 and not math.isnan(model.accuracy)
                 predictions = preds.wait_for(1, timeout=20)[-1]

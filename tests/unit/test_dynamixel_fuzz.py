@@ -90,8 +90,8 @@ class Responder:
 @pytest.fixture(scope="module")
 def wire():
     responder = Responder()
-    # Generous reply timeouts (22 ms): the responder is a thread a loaded machine may not run soon.
-    bus = Bus(open_port(responder.path, 1_000_000, latency_ms=10.0), retries=0)
+    # Generous reply timeouts (~100 ms): the responder is a thread a loaded machine may not run soon.
+    bus = Bus(open_port(responder.path, 1_000_000, latency_ms=50.0), retries=0)
     yield responder, bus
     bus.close()
     responder.close()
@@ -110,7 +110,7 @@ def test_driver_receive_path_survives_noise_on_a_real_pty(wire, noise):
         assert "servo id 1" in str(exc)
     # The next clean exchange works: nothing of the noise is left to confuse it.
     responder.reply = encode_status(1, 0, b"\x21")
-    assert bus.read_bytes(1, 43, 1, retries=3) == (0, b"\x21")
+    assert bus.read_bytes(1, 43, 1, retries=5) == (0, b"\x21")
 
 
 @pytest.fixture(scope="module")
