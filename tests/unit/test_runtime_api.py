@@ -1,6 +1,7 @@
 """Every rclpy name the runtime offers has rclpy Jazzy's parameter names, in the same order.
 
-The reference is ../shared/reference/rclpy-jazzy-api.json (read from rclpy's sources).
+The reference is tests/data/rclpy-jazzy-api.json, a copy of the project's
+shared/reference/rclpy-jazzy-api.json (rclpy Jazzy's names, read from its sources with ast).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-REFERENCE = Path(__file__).resolve().parents[3] / "shared" / "reference" / "rclpy-jazzy-api.json"
+REFERENCE = Path(__file__).resolve().parents[1] / "data" / "rclpy-jazzy-api.json"
 MODULES = {
     "rclpy": "playmates.runtime",
     "rclpy.node": "playmates.runtime.node",

@@ -66,3 +66,9 @@ nodes:
       - executable: partner_relay
         parameters:
           - {partner: "${learner}", use_sim_time: true}
+      - executable: learner       # Jenny journals (and so acknowledges) her own interactions too
+        parameters:
+          - {robot: "${partner}", batch: "${batch}", evaluate: true, use_sim_time: true,
+             journal: "${state_dir}/${partner}-journal.jsonl", fresh: "${fresh}"}
+        respawn: true
+        respawn_delay: 1.0
