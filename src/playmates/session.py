@@ -44,7 +44,7 @@ class SessionConfig:
     seed: int = 1
     rtf: float = 2.0
     camera_size: str = "320x240"
-    fps: float = 10.0
+    fps: float = 5.0
     learner: str = "jimmy"
     partner: str = "jenny"
     state_dir: str = ""

@@ -43,6 +43,8 @@ log = logging.getLogger(__name__)
 #: AX-12A stall torque at 12 V (N m), to report load as effort.
 STALL_TORQUE_NM = 1.5
 ALARMS = ERR_OVERLOAD | ERR_OVERHEATING
+#: rad/s: two AX-12 wheel-speed units (of 1023) at 6.18 rad/s top speed.
+WHEEL_SPEED_TOLERANCE = 0.015
 STATE_ITEMS = ("present_position", "present_speed", "present_load", "present_voltage", "present_temperature", "moving")
 
 STARTED, DONE, FAILED = 1, 2, 3
@@ -285,6 +287,7 @@ class RobotDriver:
             dt = 0.0 if self._last_tick is None else max(0.0, now - self._last_tick)
             self._last_tick = now
             self._read_all(now)
+            self._reconcile_wheels(now)
             self._check_torque()
             self._handle_alarms(now)
             self._advance_action(now)
@@ -585,6 +588,10 @@ class RobotDriver:
                 self.bus.sync_write("moving_speed", commands)
             except DynamixelError as exc:
                 log.error("wheel command failed: %s", exc)
+                for w in self.robot.wheels:  # not sent: resend next cycle, odometry unchanged
+                    if self.servos[w.name].id in commands:
+                        self._wheel_command.pop(w.name, None)
+                return
             self._wheels_written()
 
     def _wheel_ok(self, s: ServoState) -> bool:
@@ -610,6 +617,25 @@ class RobotDriver:
         t = self.clock() if self.clock is not None else (self._last_tick or 0.0)
         self._integrate_until(t)
         self._odom_speeds = tuple(self._commanded_speed(w.name) for w in self.robot.wheels)
+
+    def _reconcile_wheels(self, now: float) -> None:
+        """Trust a wheel's command for the cycle just ended only if its reading agrees.
+
+        A wheel read this cycle whose present speed differs from the speed it was told
+        (stalled, alarm, a command that never arrived) turned at the measured speed; a wheel
+        that no longer answers at all is taken as stopped. A reply merely missed this cycle keeps
+        the command: the servo most likely did what it was told.
+        """
+        if len(self._odom_speeds) != len(self.robot.wheels):
+            return
+        speeds = list(self._odom_speeds)
+        for i, w in enumerate(self.robot.wheels):
+            s = self.servos[w.name]
+            if not s.present or s.alarm:
+                speeds[i] = 0.0
+            elif s.updated == now and abs(self.wheel_speed(w.name) - speeds[i]) > WHEEL_SPEED_TOLERANCE:
+                speeds[i] = self.wheel_speed(w.name)
+        self._odom_speeds = tuple(speeds)
 
     def _integrate_until(self, t: float) -> None:
         """Dead reckoning up to ``t`` from the wheel speeds in force since the last interval.

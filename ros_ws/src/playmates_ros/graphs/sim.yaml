@@ -15,7 +15,8 @@ arguments:
   seed: {default: 1, description: seed of the robots' choices}
   rtf: {default: 1, description: "real-time factor of the simulated hardware"}
   camera_size: {default: 320x240, description: rendered camera resolution}
-  fps: {default: 10, description: camera frames per sim second}
+  fps: {default: 5, description: camera frames per sim second (the behaviour needs few; each costs CPU)}
+  latency_ms: {default: 25.0, description: "the servo ptys' reply latency to plan timeouts with: generous, a loaded machine answers late"}
   state_dir: {default: "/tmp/playmates-session/${setting}-${strategy}-${seed}", description: "where journals and session files live: the same arguments resume the same session"}
   fresh: {default: false, description: "true clears the session at every (re)start of a node; for a new session that survives a respawn, give a new state_dir instead"}
   sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
@@ -27,7 +28,8 @@ nodes:
     nodes:
       - executable: dynamixel
         parameters:
-          - {robot: "${robot}", port: "/tmp/playmates-sim/${robot}/ttyDXL", use_sim_time: true}
+          - {robot: "${robot}", port: "/tmp/playmates-sim/${robot}/ttyDXL", use_sim_time: true,
+             latency_ms: "${latency_ms}"}
         respawn: true
         respawn_delay: 1.0
         respawn_max_retries: 5
