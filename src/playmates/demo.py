@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from playmates.session import SessionConfig, SessionError, action_text, run_session
 
-DEFAULTS = SessionConfig(setting="act3-obj50", strategy="blind-mimicking", budget=8, rtf=2.0)
+DEFAULTS = SessionConfig(setting="act3-obj50", strategy="blind-mimicking", budget=8, rtf=1.5)
 
 
 def register(sub: argparse._SubParsersAction) -> None:

@@ -42,7 +42,7 @@ class SessionConfig:
     budget: int = 8
     batch: int = 8
     seed: int = 1
-    rtf: float = 2.0
+    rtf: float = 1.5
     camera_size: str = "320x240"
     fps: float = 5.0
     learner: str = "jimmy"

@@ -33,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                          description="Run Table 8's 4 settings x 2 strategies x --reps sessions.")
     t.add_argument("--reps", type=int, default=5, help="runs per cell (paper: 5)")
     t.add_argument("--budget", type=int, default=8, help="interactions per run (paper: 8)")
-    t.add_argument("--rtf", type=float, default=2.0, help="real-time factor of the simulated hardware")
+    t.add_argument("--rtf", type=float, default=1.5, help="real-time factor of the simulated hardware")
     t.add_argument("--settings", nargs="+", default=list(PAPER_TABLE8), choices=list(PAPER_TABLE8))
     t.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=list(STRATEGIES))
     t.add_argument("--seed", type=int, default=1, help="run r uses seed SEED + r")
@@ -47,7 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--strategy", default="blind-mimicking")
     r.add_argument("--budget", type=int, default=8)
     r.add_argument("--seed", type=int, default=1)
-    r.add_argument("--rtf", type=float, default=2.0)
+    r.add_argument("--rtf", type=float, default=1.5)
     r.add_argument("--domain-id", type=int, default=None)
     r.set_defaults(func=record)
 
