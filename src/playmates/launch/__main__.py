@@ -1,22 +1,17 @@
-"""``python -m playmates.launch ...``: the launcher without loading every other subcommand."""
+"""``python -m playmates.launch ...``: the same as ``playmates launch ...``.
 
-import argparse
+The top-level CLI imports only the module of the command it is given, so this starts as quickly
+as a dedicated entry point would.
+"""
+
 import sys
 
-from playmates.launch.cli import register
-from playmates.errors import PlaymatesError
+from playmates.cli import main as cli_main
 
 
 def main(argv: list[str] | None = None) -> int:
     """Same as ``playmates launch ...``."""
-    parser = argparse.ArgumentParser(prog="playmates")
-    register(parser.add_subparsers(dest="command", metavar="COMMAND"))
-    args = parser.parse_args(["launch", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        return int(args.func(args) or 0)
-    except PlaymatesError as exc:
-        print(f"playmates: error: {exc}", file=sys.stderr)
-        return 1
+    return cli_main(["launch", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -417,22 +417,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m playmates.runtime.cli topic ...``: the same tools without the other subcommands."""
-    from playmates.errors import PlaymatesError
+    """``python -m playmates.runtime.cli topic ...``: the same as ``playmates topic ...``."""
+    from playmates.cli import main as cli_main
 
-    parser = argparse.ArgumentParser(prog="playmates", description="ROS 2 topic and node tools over Cyclone DDS.")
-    register(parser.add_subparsers(dest="command", metavar="COMMAND"))
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
-    try:
-        return int(args.func(args) or 0)
-    except PlaymatesError as exc:
-        print(f"playmates: error: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        return 130
+    return cli_main(sys.argv[1:] if argv is None else argv)
 
 
 if __name__ == "__main__":

@@ -54,15 +54,8 @@ from playmates.perception import PerceptionError
 from playmates.perception.camera import load_camera
 from playmates.strategies import STRATEGIES, Strategy
 from playmates_ros.records import msg_from_record, record_from_msg
-from playmates_ros.ros import (
-    DurabilityPolicy,
-    Node,
-    QoSProfile,
-    ReliabilityPolicy,
-    get_message,
-    qos_profile_sensor_data,
-    run,
-)
+from playmates_ros.qos import EVENTS, MODEL, RECORDS, SENSOR, STATE
+from playmates_ros.ros import Node, get_message, run
 
 ArmAction = get_message("playmates_msgs/msg/ArmAction")
 ArmStatusMsg = get_message("playmates_msgs/msg/ArmStatus")
@@ -78,12 +71,6 @@ Odometry = get_message("nav_msgs/msg/Odometry")
 Twist = get_message("geometry_msgs/msg/Twist")
 
 
-def _latched(depth: int) -> QoSProfile:
-    return QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 ARM_STATES = {ArmStatusMsg.STARTED: "started", ArmStatusMsg.DONE: "done", ArmStatusMsg.FAILED: "failed"}
 
 
@@ -216,20 +203,20 @@ class BehaviourNode(Node):
         core_log.propagate = False
         core_log.addHandler(_ToNodeLogger(self))
 
-        self.cmd_vel = self.create_publisher(Twist, "cmd_vel", RELIABLE)
-        self.arm = self.create_publisher(ArmAction, "arm/action", RELIABLE)
-        self.state_pub = self.create_publisher(BehaviourState, "behaviour/state", _latched(10))
-        self.saliency_pub = self.create_publisher(SalienciesMsg, "saliencies", _latched(1))
-        self.interactions = self.create_publisher(Interaction, "interactions", _latched(100))
-        self.turn_pub = self.create_publisher(TurnMsg, "/turn", _latched(10))
+        self.cmd_vel = self.create_publisher(Twist, "cmd_vel", EVENTS)
+        self.arm = self.create_publisher(ArmAction, "arm/action", EVENTS)
+        self.state_pub = self.create_publisher(BehaviourState, "behaviour/state", STATE)
+        self.saliency_pub = self.create_publisher(SalienciesMsg, "saliencies", MODEL)
+        self.interactions = self.create_publisher(Interaction, "interactions", RECORDS)
+        self.turn_pub = self.create_publisher(TurnMsg, "/turn", STATE)
 
-        self.create_subscription(BlobArray, "blobs", self.on_blobs, qos_profile_sensor_data)
-        self.create_subscription(Odometry, "odom", self.on_odom, qos_profile_sensor_data)
-        self.create_subscription(ArmStatusMsg, "arm/status", self.on_arm_status, RELIABLE)
-        self.create_subscription(SoundEventMsg, "sound_events", self.on_sound, RELIABLE)
-        self.create_subscription(Interaction, "partner/observation", self.on_partner, _latched(100))
-        self.create_subscription(InteractionAck, "interactions/ack", self.on_ack, _latched(100))
-        self.create_subscription(TurnMsg, "/turn", self.on_turn, _latched(10))
+        self.create_subscription(BlobArray, "blobs", self.on_blobs, SENSOR)
+        self.create_subscription(Odometry, "odom", self.on_odom, SENSOR)
+        self.create_subscription(ArmStatusMsg, "arm/status", self.on_arm_status, EVENTS)
+        self.create_subscription(SoundEventMsg, "sound_events", self.on_sound, EVENTS)
+        self.create_subscription(Interaction, "partner/observation", self.on_partner, RECORDS)
+        self.create_subscription(InteractionAck, "interactions/ack", self.on_ack, RECORDS)
+        self.create_subscription(TurnMsg, "/turn", self.on_turn, STATE)
 
         self.started = False
         self._early: list[tuple[str, Any]] = []  # events before the session is loaded
