@@ -32,6 +32,7 @@ from tqdm import tqdm
 
 from playmates.experiments import core, suite
 from playmates.experiments.reference import run_condition_reference
+from playmates.experiments.runner import merge_blocks
 from playmates.experiments.study import Study
 
 
@@ -49,13 +50,7 @@ def reference(conditions, seed, reps, processes, block=10):
         for cond, res in pool.imap_unordered(_reference_task, tasks):
             parts.setdefault(cond, []).append(res)
             bar.update()
-    out = {}
-    for cond, blocks in parts.items():
-        blocks.sort(key=lambda r: r.reps.start)
-        merged = blocks[0]
-        for b in blocks[1:]:
-            merged = merged.merge(b)
-        out[cond] = merged
+    out = merge_blocks(parts)
     systematic = {}
     for objs, acts in sorted({(p, "25%") for p in suite.STUDY_PERCENTAGES}
                              | {("25%", p) for p in suite.STUDY_PERCENTAGES}):

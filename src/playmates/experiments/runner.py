@@ -66,13 +66,7 @@ def run(conditions: list[Condition], seed: int, reps: int, processes: int | None
                 for cond, res in pool.imap_unordered(_task, tasks):
                     parts.setdefault(cond, []).append(res)
                     bar.update()
-    out = {}
-    for cond, blocks in parts.items():
-        blocks.sort(key=lambda r: r.reps.start)
-        merged = blocks[0]
-        for b in blocks[1:]:
-            merged = merged.merge(b)
-        out[cond] = merged
+    out = merge_blocks(parts)
     log.info("played %d conditions x %d repetitions in %.1f s on %d processes",
              len(conditions), reps, time.perf_counter() - t0, processes)
     return out
@@ -88,3 +82,15 @@ def run_systematic(seed: int, processes: int | None = None) -> dict[tuple[str, s
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
     with ctx.Pool(processes) as pool:
         return dict(pool.map(_systematic_task, args))
+
+
+def merge_blocks(parts: dict) -> dict:
+    """Join each condition's results computed in blocks of repetitions, in repetition order."""
+    out = {}
+    for cond, blocks in parts.items():
+        blocks.sort(key=lambda r: r.reps.start)
+        merged = blocks[0]
+        for b in blocks[1:]:
+            merged = merged.merge(b)
+        out[cond] = merged
+    return out
