@@ -180,14 +180,19 @@ class Rig:
     def reports(self) -> list[StateReport]:
         return [o for o in self.outputs if isinstance(o, StateReport)]
 
-    def active_intervals(self) -> list[tuple[float, float]]:
-        """(start, end) of each stretch from 'observe' to the next 'update': moving and acting."""
+    def active_intervals(self, until: str = "update") -> list[tuple[float, float]]:
+        """(start, end) of each stretch from 'observe' to the next ``until``.
+
+        ``until="update"``: moving and acting, the way home included; ``until="return"``: from
+        looking to the decided outcome, the part in which a sound belongs to this robot.
+        """
         spans, start = [], None
         for t, out in zip(self.times, self.outputs):
             if isinstance(out, StateReport):
                 if out.state == "observe" and start is None:
                     start = t
-                elif out.state == "update" and start is not None and out.previous_state == "return":
+                elif start is not None and out.state == until and (
+                        until != "update" or out.previous_state == "return"):
                     spans.append((start, t))
                     start = None
         return spans

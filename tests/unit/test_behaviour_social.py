@@ -10,15 +10,17 @@ import pytest
 from behaviour_rig import IDS, Pair, learner_role, make_rig, partner_role, world_sounds
 from playmates.attention import Saliencies
 from playmates.behaviour.adapters import interaction_of
-from playmates.behaviour.signals import TurnOut
+from playmates.behaviour.signals import Turn, TurnOut
 from playmates.domain import physical_domain
 from playmates.strategies import Strategy
 
 
 def pair(strategy: str = "stimulus-enhancement", budget: int = 3, setting: str = "act50-obj50",
-         channel=None, seed: int = 5) -> Pair:
-    learner = make_rig(learner_role(strategy, seed=seed), "jimmy", budget=budget, partner="jenny")
-    partner = make_rig(partner_role("goal-only", setting), "jenny", budget=budget, partner="jimmy")
+         channel=None, seed: int = 5, hand_over: str = "outcome") -> Pair:
+    learner = make_rig(learner_role(strategy, seed=seed), "jimmy", budget=budget, partner="jenny",
+                       hand_over=hand_over)
+    partner = make_rig(partner_role("goal-only", setting), "jenny", budget=budget, partner="jimmy",
+                       hand_over=hand_over)
     for rig in (learner, partner):
         rig.sounds = world_sounds(setting)(rig)
     p = Pair(learner, partner) if channel is None else Pair(learner, partner, channel)
@@ -59,8 +61,10 @@ def test_robots_take_turns_and_the_learner_updates_from_each_demonstration(strat
     # Strict alternation: learner acts, partner demonstrates, learner acts, ...
     stamps = sorted([(r["stamp"], "jimmy") for r in mine] + [(r["stamp"], "jenny") for r in theirs])
     assert [who for _, who in stamps] == ["jimmy", "jenny"] * 3
-    # Their movements and actions never overlap in time, so their sounds cannot mix.
-    assert not overlaps(learner.active_intervals(), partner.active_intervals())
+    # From looking to the decided outcome they never overlap in time, so their sounds cannot mix;
+    # one drives home while the other sets off (the turn passes when the outcome is decided).
+    assert not overlaps(learner.active_intervals("return"), partner.active_intervals("return"))
+    assert overlaps(learner.active_intervals(), partner.active_intervals())
     assert all(r["demonstration"] == "goal" and r["sound"] for r in theirs)
     # The learner's saliencies follow the strategy applied to the partner's records.
     reports = learner.saliency_reports()
@@ -73,6 +77,42 @@ def test_robots_take_turns_and_the_learner_updates_from_each_demonstration(strat
             for o in rig.outputs if isinstance(o, TurnOut)}
     assert sent == {("jimmy", 1, "jenny"), ("jenny", 2, "jimmy"), ("jimmy", 3, "jenny"), ("jenny", 4, "jimmy"),
                     ("jimmy", 5, "jenny"), ("jenny", 6, "jimmy"), ("jimmy", 7, "")}
+
+
+def test_handing_over_at_home_keeps_one_robot_moving_at_a_time_and_takes_longer():
+    early, late = pair(budget=3), pair(budget=3, hand_over="home")
+    for p in (early, late):
+        p.run_until(p.finished)
+        assert [r["sequence"] for r in p.learner.records()] == [1, 2, 3]
+        assert [r["sequence"] for r in p.partner.records()] == [1, 2, 3]
+    assert not overlaps(late.learner.active_intervals(), late.partner.active_intervals())
+    # The same choices in the same order; only the waiting differs.
+    assert [(r["object_id"], r["action_type"], r["parameters"]) for r in early.learner.records()] == \
+        [(r["object_id"], r["action_type"], r["parameters"]) for r in late.learner.records()]
+    assert early.learner.now < late.learner.now - 3 * 2.0  # each of the 6 returns overlaps the other's approach
+
+
+def test_a_turn_that_comes_back_during_the_return_is_not_handed_over_twice():
+    learner = make_rig(learner_role("stimulus-enhancement", seed=5), "jimmy", budget=2, partner="jenny")
+    learner.sounds = world_sounds("act50-obj50")(learner)
+    learner.start()
+    learner.run_until(lambda: learner.fsm.state == "return" and learner.fsm.completed == 1)
+    handed = [o.turn for o in learner.outputs if isinstance(o, TurnOut)]
+    assert [(t.turn, t.next_robot) for t in handed] == [(1, "jenny")]  # passed on with the outcome
+    # A quick partner: its demonstration and the turn back arrive while the learner drives home.
+    demo = {"robot": "jenny", "sequence": 1, "object_id": "small-pink", "context": {"colour": "pink", "size": "small"},
+            "action_type": "poke", "parameters": {"speed": "fast", "distance": "close"}, "sound": True,
+            "sound_level": 0.5, "strategy": "goal-only", "demonstration": "goal", "stamp": learner.now}
+    learner.feed(learner.fsm.on_partner_interaction(demo, learner.now))
+    learner.feed(learner.fsm.on_turn(Turn("jenny", "jimmy", 2, 1), learner.now))
+    assert learner.fsm.state == "return"
+    learner.run_until(lambda: learner.fsm.completed == 2 and learner.fsm.state == "return")
+    states = learner.states()
+    first_home = states.index("update")
+    assert states[first_home:first_home + 4] == ["update", "observe_partner", "update", "observe"]
+    assert [r.update_source for r in learner.saliency_reports()] == ["partner"]  # the demonstration, once
+    sent = sorted({(o.turn.turn, o.turn.next_robot) for o in learner.outputs if isinstance(o, TurnOut)})
+    assert sent == [(1, "jenny"), (3, "jenny")]  # turn 2 came back once; nothing handed twice
 
 
 def test_lost_and_duplicated_turns_and_records_still_give_every_round_once():
@@ -92,7 +132,7 @@ def test_lost_and_duplicated_turns_and_records_still_give_every_round_once():
     assert [r["sequence"] for r in learner.records()] == [1, 2, 3, 4]
     assert [r["sequence"] for r in partner.records()] == [1, 2, 3, 4]
     assert len(partner.arm_commands()) == 4 and len(learner.arm_commands()) == 4
-    assert not overlaps(learner.active_intervals(), partner.active_intervals())
+    assert not overlaps(learner.active_intervals("return"), partner.active_intervals("return"))
     sources = [r.update_source for r in learner.saliency_reports()]
     assert sources == ["partner"] * 4
     assert learner.fsm.last_partner_sequence == 4

@@ -65,6 +65,7 @@ OBSERVE_PARTNER = "observe_partner"
 WAIT_TURN = "wait_turn"
 DONE = "done"
 FAILED = "failed"
+HAND_OVER = ("outcome", "home")
 STATES = (OBSERVE, APPROACH, ACT, OBSERVE_OUTCOME, RETURN, UPDATE, OBSERVE_PARTNER, WAIT_TURN, DONE, FAILED)
 
 # Named failures (the values of BehaviourState.failure).
@@ -119,6 +120,10 @@ class Settings:
     approach_neck: float | None = None
     turn_resend: float = 1.0
     ack_resend: float = 2.0
+    # When the turn passes to the other robot: "outcome" as soon as the outcome is decided (the
+    # other robot approaches while this one drives home; the sound window is closed, so sounds
+    # still never mix), or "home" after the return and the update (strictly one robot moving).
+    hand_over: str = "outcome"
     timeouts: Timeouts = field(default_factory=Timeouts)
     limits: Limits = field(default_factory=Limits)
     standoff: Standoff = field(default_factory=Standoff)
@@ -140,6 +145,8 @@ class Settings:
             raise BehaviourError(f"outcome_grace must be >= 0 s, got {self.outcome_grace!r}")
         if self.max_retries < 0 or self.max_skips < 0:
             raise BehaviourError("max_retries and max_skips must be >= 0")
+        if self.hand_over not in HAND_OVER:
+            raise BehaviourError(f"hand_over must be one of {', '.join(HAND_OVER)}, not {self.hand_over!r}")
         for value, metres in self.distances.items():
             if not (math.isfinite(metres) and 0.0 < metres < 1.0):
                 raise BehaviourError(f"nominal distance {value}={metres!r} m must be in (0, 1)")
@@ -208,6 +215,7 @@ class Behaviour:
         self.pending_update: dict[str, Any] | None = None
         self.last_partner_sequence = 0
         self.awaiting: int | None = None  # the partner's record this turn was handed back with
+        self.handed_for = 0  # the sequence of the own interaction whose turn was handed over
         self.next_action_id = 1
         # Volatile.
         self.state = ""
@@ -700,8 +708,11 @@ class Behaviour:
         self.pending_update = record
         self.attempt = None
         self.consecutive_skips = 0
+        handed = self._hand_over(record, now) if self.settings.hand_over == "outcome" else None
         self._checkpoint()  # durable before anyone hears of it
         self._out.append(InteractionOut(dict(record)))
+        if handed is not None:
+            self._out.append(TurnOut(handed))
         self._enter(RETURN, now, detail=f"interaction {self.sequence}: {choice.object_id} "
                     f"{choice.action_string()} -> {'sound' if heard else 'no sound'}")
 
@@ -713,16 +724,21 @@ class Behaviour:
         self._enter(UPDATE, now)
         saliencies = self.role.after_own(record)
         self.pending_update = None
-        handed: Turn | None = None
-        if self.turns is not None and self.turns.mine:
-            handed = self.turns.hand_over(record["sequence"], now)
+        handed = self._hand_over(record, now)
         self._checkpoint()
         if saliencies is not None:
             self._out.append(self._saliency_report(saliencies, "self"))
         if handed is not None:
-            self.turn_taken_at = None
             self._out.append(TurnOut(handed))
         self._next(now)
+
+    def _hand_over(self, record: Mapping[str, Any], now: float) -> Turn | None:
+        """Pass the turn on after the own interaction ``record``, once (not again after the return)."""
+        if self.turns is None or not self.turns.mine or self.handed_for >= int(record["sequence"]):
+            return None
+        self.handed_for = int(record["sequence"])
+        self.turn_taken_at = None
+        return self.turns.hand_over(self.handed_for, now)
 
     def _try_observe(self, now: float) -> None:
         if self.turns is None or not self.turns.mine:
@@ -870,7 +886,7 @@ class Behaviour:
             "budget": self.settings.budget, "sequence": self.sequence, "completed": self.completed,
             "skipped": self.skipped, "unacked": [self.unacked[k] for k in sorted(self.unacked)],
             "pending_update": self.pending_update, "last_partner_sequence": self.last_partner_sequence,
-            "awaiting": self.awaiting, "next_action_id": self.next_action_id,
+            "awaiting": self.awaiting, "handed_for": self.handed_for, "next_action_id": self.next_action_id,
             "turn": self.turns.state() if self.turns is not None else None,
             "role_state": self.role.state(),
         }
@@ -895,6 +911,7 @@ class Behaviour:
             self.pending_update = saved["pending_update"]
             self.last_partner_sequence = int(saved["last_partner_sequence"])
             self.awaiting = saved["awaiting"]
+            self.handed_for = int(saved.get("handed_for", 0))
             self.next_action_id = int(saved["next_action_id"])
             if self.turns is not None and saved["turn"] is not None:
                 self.turns.restore(saved["turn"])

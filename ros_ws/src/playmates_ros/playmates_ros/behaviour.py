@@ -182,6 +182,7 @@ class BehaviourNode(Node):
                 observe_neck=_angle(p("observe_neck", home_neck if home_neck is not None else math.nan).value),
                 approach_neck=_angle(p("approach_neck", 0.7).value),
                 turn_resend=p("turn_resend", 1.0).value, ack_resend=p("ack_resend", 2.0).value,
+                hand_over=p("hand_over", "outcome").value,
                 timeouts=timeouts,
                 limits=Limits(max_linear=p("max_linear", 0.15).value, max_angular=p("max_angular", 1.0).value),
                 standoff=Standoff(base_front=base_front) if base_front is not None else Standoff(),
