@@ -53,7 +53,7 @@ class SimOptions:
     robots: tuple[str, ...] = ("jimmy", "jenny")
     rtf: float = 1.0
     step: float = 0.005
-    clock_period: float = 0.01
+    clock_period: float = 0.02  # s of sim time between /clock messages
     link_dir: Path = DEFAULT_LINK_DIR
     cameras: bool = True
     camera_width: int = 0  # 0: hw/camera.yaml's resolution
@@ -67,6 +67,7 @@ class SimOptions:
     block_size: int = 0
     noise_dbfs: float = -50.0
     emulate_timing: bool = True
+    reply_spin: float = 0.0002  # s a servo reply spins before it is due (playmates_sim.servos.bus)
     seed: int = 0
     render_process: bool = False  # draw and publish frames in a worker process (the bridge does)
     #: Start poses other than home: robot -> (x, y, yaw), or robot -> (object id, distance m)
@@ -86,8 +87,9 @@ class SimOptions:
             ("lighting", self.lighting, 0.0, 3.0, "1 = the calibration room, 0 = dark"),
             ("gradient", self.gradient, 0.0, 1.0, ""),
             ("image_noise", self.image_noise, 0.0, 80.0, "std in 8-bit units"),
-            ("clock_period", self.clock_period, 0.001, 1.0, "s of sim time"),
+            ("clock_period", self.clock_period, 0.001, 1.0, "s of sim time; --clock-rate 1 .. 1000 Hz"),
             ("noise_dbfs", self.noise_dbfs, -120.0, -6.0, "dBFS"),
+            ("reply_spin", self.reply_spin, 0.0, 0.01, "s"),
         )
         for name, value, lo, hi, note in checks:
             if not lo <= value <= hi:
@@ -137,7 +139,7 @@ class Simulation:
             except OSError as exc:
                 raise SimError(f"cannot create {link.parent} for the servo port link: {exc.strerror}; pass --link-dir") from exc
             bus = VirtualBus.for_robot(self.models[robot].description, emulate_timing=o.emulate_timing,
-                                       link=link, seed=o.seed + i)
+                                       link=link, seed=o.seed + i, reply_spin=o.reply_spin)
             self.buses[robot] = bus
             slot = self.world.add_robot(self.models[robot], bus)
             if robot in o.placements:

@@ -49,6 +49,7 @@ class SessionConfig:
     partner: str = "jenny"
     state_dir: str = ""
     fresh: bool = False        # state_dir is new for every session unless given
+    hand_over: str = "outcome"  # when the turn passes on (behaviour parameter hand_over)
     sim_args: str = ""
     domain_id: int | None = None
     log_path: str = ""
@@ -64,7 +65,7 @@ class SessionConfig:
             f"camera_size:={self.camera_size}", f"fps:={self.fps:g}",
             f"learner:={self.learner}", f"partner:={self.partner}",
             f"state_dir:={self.state_dir}", f"fresh:={'true' if self.fresh else 'false'}",
-            f"sim_args:={self.sim_args}",
+            f"hand_over:={self.hand_over}", f"sim_args:={self.sim_args}",
         ]
 
 
@@ -82,6 +83,7 @@ class SessionResult:
     saliencies: list[dict[str, Any]] = field(default_factory=list)   # the learner's, in order
     outcomes: list[dict[str, Any]] = field(default_factory=list)     # the world's ground truth
     wall_time: float = 0.0
+    sim_time: float = 0.0      # sim seconds from the learner's first behaviour state to its last
     log_path: str = ""
 
     @property
@@ -137,6 +139,8 @@ class _Observer:
         self.interactions: dict[int, dict[str, Any]] = {}
         self.demonstrations: dict[int, dict[str, Any]] = {}
         self.states: dict[str, str] = {}
+        self.first_stamp: float | None = None
+        self.last_stamp = 0.0
         self.failures: list[str] = []
         self.model: dict[str, Any] = {}
         self.decision: dict[str, Any] = {}
@@ -173,6 +177,10 @@ class _Observer:
 
     def _on_state(self, m: Any) -> None:
         self.states[m.robot] = m.state
+        if m.robot == self.config.learner:
+            stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+            self.first_stamp = stamp if self.first_stamp is None else min(self.first_stamp, stamp)
+            self.last_stamp = max(self.last_stamp, stamp)
         if m.failure:
             text = f"{m.robot}: {m.state} [{m.failure}] {m.detail}"
             self.failures.append(text)
@@ -286,6 +294,7 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
             model=dict(observer.model), decision=dict(observer.decision),
             failures=list(observer.failures), saliencies=list(observer.saliencies),
             outcomes=list(observer.outcomes),
-            wall_time=time.monotonic() - started, log_path=str(log_path))
+            wall_time=time.monotonic() - started, log_path=str(log_path),
+            sim_time=observer.last_stamp - observer.first_stamp if observer.first_stamp is not None else 0.0)
         observer.close()
     return result

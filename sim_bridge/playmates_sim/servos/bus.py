@@ -26,6 +26,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from playmates.dynamixel.port import sleep_until
+
+#: Spin only the last 0.2 ms before a reply is due: a pty's reply timeout is >= 32 ms
+#: (playmates.dynamixel.port.PTY_LATENCY_MS), so a sleep that returns a little late costs
+#: nothing, while spinning the whole return delay of every reply burnt a third of a core.
+REPLY_SPIN = 0.0002
 from playmates.dynamixel.protocol import (
     BROADCAST_ID,
     SYNC_WRITE,
@@ -82,9 +87,11 @@ class VirtualBus:
         robot: RobotDescription | None = None,
         link: str | Path | None = None,
         seed: int | None = None,
+        reply_spin: float = REPLY_SPIN,
     ) -> None:
         self.servos: list[VirtualAX12] = [s if isinstance(s, VirtualAX12) else VirtualAX12(s) for s in servos]
         self.emulate_timing = emulate_timing
+        self.reply_spin = float(reply_spin)
         self.robot = robot
         self.counters = BusCounters()
         self.faults: dict[int, ReplyFaults] = {}
@@ -332,7 +339,7 @@ class VirtualBus:
         done = start + wire_time(len(wire), baud)
         self._wire_free = done
         if self.emulate_timing:
-            sleep_until(done)
+            sleep_until(done, self.reply_spin)
         try:
             os.write(self._master, wire)
         except OSError:

@@ -146,8 +146,8 @@ def _device_group(path: str) -> str:
         return "dialout"
 
 
-def sleep_until(deadline: float) -> None:
-    """Wait until ``time.perf_counter()`` reaches ``deadline``: sleep, but spin the last 2 ms.
+def sleep_until(deadline: float, spin: float = 0.002) -> None:
+    """Wait until ``time.perf_counter()`` reaches ``deadline``: sleep, but spin the last ``spin`` s.
 
     A sleep of under a millisecond or two can return many milliseconds late on a busy machine,
     which would make an emulated servo miss its reply time; a short spin does not.
@@ -156,5 +156,5 @@ def sleep_until(deadline: float) -> None:
         left = deadline - time.perf_counter()
         if left <= 0:
             return
-        if left > 0.0025:
-            time.sleep(left - 0.002)
+        if left > spin + 0.0005:
+            time.sleep(left - spin)

@@ -19,6 +19,7 @@ arguments:
   latency_ms: {default: 25.0, description: "the servo ptys' reply latency to plan timeouts with: generous, a loaded machine answers late"}
   state_dir: {default: "/tmp/playmates-session/${setting}-${strategy}-${seed}", description: "where journals and session files live: the same arguments resume the same session"}
   fresh: {default: false, description: "true clears the session at every (re)start of a node; for a new session that survives a respawn, give a new state_dir instead"}
+  hand_over: {default: outcome, description: "when the turn passes on: outcome (the other robot sets off while this one drives home) or home"}
   sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
 nodes:
   - name: sim
@@ -45,6 +46,7 @@ nodes:
         parameters:
           - {robot: "${learner}", role: learner, strategy: "${strategy}", partner: "${partner}",
              first: "${learner}", budget: "${budget}", seed: "${seed}", use_sim_time: true,
+             hand_over: "${hand_over}",
              state_file: "${state_dir}/${learner}-behaviour.json", fresh: "${fresh}"}
         respawn: true          # killed mid-session, it resumes from its session file
         respawn_delay: 1.0
@@ -63,7 +65,7 @@ nodes:
         parameters:
           - {robot: "${partner}", role: partner, partner_behaviour: "${partner_behaviour}",
              environment: "${setting}", partner: "${learner}", first: "${learner}",
-             budget: "${budget}", seed: "${seed}", use_sim_time: true,
+             budget: "${budget}", seed: "${seed}", use_sim_time: true, hand_over: "${hand_over}",
              state_file: "${state_dir}/${partner}-behaviour.json", fresh: "${fresh}"}
       - executable: partner_relay
         parameters:
