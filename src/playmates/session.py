@@ -50,6 +50,7 @@ class SessionConfig:
     state_dir: str = ""
     fresh: bool = False        # state_dir is new for every session unless given
     hand_over: str = "outcome"  # when the turn passes on (behaviour parameter hand_over)
+    sim_dir: str = "/tmp/playmates-sim"  # the servo pty links; sessions running at once need their own
     sim_args: str = ""
     domain_id: int | None = None
     log_path: str = ""
@@ -65,7 +66,7 @@ class SessionConfig:
             f"camera_size:={self.camera_size}", f"fps:={self.fps:g}",
             f"learner:={self.learner}", f"partner:={self.partner}",
             f"state_dir:={self.state_dir}", f"fresh:={'true' if self.fresh else 'false'}",
-            f"hand_over:={self.hand_over}", f"sim_args:={self.sim_args}",
+            f"hand_over:={self.hand_over}", f"sim_dir:={self.sim_dir}", f"sim_args:={self.sim_args}",
         ]
 
 
@@ -177,8 +178,8 @@ class _Observer:
 
     def _on_state(self, m: Any) -> None:
         self.states[m.robot] = m.state
-        if m.robot == self.config.learner:
-            stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        stamp = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        if m.robot == self.config.learner and stamp > 0.0:  # 0: published before the first /clock
             self.first_stamp = stamp if self.first_stamp is None else min(self.first_stamp, stamp)
             self.last_stamp = max(self.last_stamp, stamp)
         if m.failure:

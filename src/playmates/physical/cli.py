@@ -12,9 +12,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import multiprocessing
+import os
 import statistics
 import tempfile
 import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +41,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=list(STRATEGIES))
     t.add_argument("--seed", type=int, default=1, help="run r uses seed SEED + r")
     t.add_argument("--out", default="results/physical", help="folder for table8.json/.md and logs")
-    t.add_argument("--domain-id", type=int, default=None)
+    t.add_argument("--domain-id", type=int, default=None,
+                   help="DDS domain of the sessions (default $ROS_DOMAIN_ID); with --jobs N, N domains from it")
+    t.add_argument("--jobs", type=int, default=1,
+                   help="sessions at once, each its own graph, DDS domain and servo ptys (default 1: a "
+                   "session takes about 1.1 cores at --rtf 1.5, so 2 cores hold one)")
+    t.add_argument("--resume", action="store_true",
+                   help="keep the completed runs of --out's table8.json and run only the missing ones")
     t.set_defaults(func=table8)
 
     r = verbs.add_parser("record", help="run one session and record it as a bag")
@@ -63,54 +72,121 @@ def _pct(values: list[float]) -> str:
     return "n/a" if not values else f"{100 * statistics.fmean(values):.0f}%"
 
 
-def table8(args: argparse.Namespace) -> int:
+def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace, slot: int) -> dict[str, Any]:
+    """One Table 8 session (in a worker process when --jobs > 1); never raises for a failed session."""
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    cells = [(s, g, rep) for s in args.settings for g in args.strategies for rep in range(args.reps)]
-    runs: list[dict[str, Any]] = []
-    started = time.monotonic()
-    for setting, strategy, rep in tqdm(cells, desc="Table 8 sessions", unit="session", disable=None):
-        config = SessionConfig(setting=setting, strategy=strategy, budget=args.budget,
-                               batch=args.budget, seed=args.seed + rep, rtf=args.rtf,
-                               domain_id=args.domain_id,
-                               state_dir=tempfile.mkdtemp(prefix=f"table8-{setting}-{strategy}-{rep}-",
-                                                          dir=out))
-        try:
-            result = run_session(config)
-            run = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
-                   "completed": result.completed, "recall": result.recall,
-                   "accuracy": result.model.get("accuracy", math.nan),
-                   "correct_decision": result.model.get("correct_decision", math.nan),
-                   "interactions": len(result.interactions),
-                   "sounds": sum(r["sound"] for r in result.interactions),
-                   "failures": len(result.failures), "wall_time": round(result.wall_time, 1),
-                   "log": result.log_path}
-        except SessionError as exc:
-            run = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
-                   "completed": False, "recall": math.nan, "error": str(exc)}
-        runs.append(run)
-        tqdm.write(f"{setting:12s} {strategy:21s} run {rep + 1}: "
-                   + (f"recall {run['recall']:.2f} ({run['interactions']} interactions, "
-                      f"{run['sounds']} with sound, {run['failures']} failures, {run['wall_time']} s)"
-                      if run["completed"] else f"INCOMPLETE {run.get('error', '')}"))
+    domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+    domain += slot  # sessions running at once must not hear each other
+    config = SessionConfig(setting=setting, strategy=strategy, budget=args.budget,
+                           batch=args.budget, seed=args.seed + rep, rtf=args.rtf, domain_id=domain,
+                           sim_dir=f"/tmp/playmates-sim-{os.getpid()}" if slot else "/tmp/playmates-sim",
+                           state_dir=tempfile.mkdtemp(prefix=f"table8-{setting}-{strategy}-{rep}-", dir=out))
+    run: dict[str, Any] = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
+                           "budget": args.budget, "rtf": args.rtf}
+    try:
+        result = run_session(config)
+    except SessionError as exc:
+        return {**run, "completed": False, "recall": math.nan, "error": str(exc)}
+    return {**run, "completed": result.completed, "recall": result.recall,
+            "accuracy": result.model.get("accuracy", math.nan),
+            "correct_decision": result.model.get("correct_decision", math.nan),
+            "interactions": len(result.interactions),
+            "sounds": sum(r["sound"] for r in result.interactions),
+            "failures": len(result.failures), "failure_texts": result.failures[-5:],
+            "wall_time": round(result.wall_time, 1), "sim_time": round(result.sim_time, 1),
+            "log": result.log_path}
+
+
+def _slot_init(counter) -> None:  # noqa: ANN001 - a multiprocessing.Value
+    global _SLOT
+    with counter.get_lock():
+        counter.value += 1
+        _SLOT = counter.value
+
+
+_SLOT = 0
+
+
+def _pooled_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) -> dict[str, Any]:
+    return _one_run(setting, strategy, rep, args, _SLOT)
+
+
+def _table(runs: list[dict[str, Any]], settings: list[str], strategies: list[str]) -> str:
     lines = ["| Environment | Stim. Enh. (paper) | Stim. Enh. (here) | B. Mimicking (paper) | B. Mimicking (here) |",
              "|---|---|---|---|---|"]
-    for setting in args.settings:
+    for setting in settings:
         row = [ROW_LABELS[setting]]
         for strategy in STRATEGIES:
             done = [r["recall"] for r in runs if r["setting"] == setting and r["strategy"] == strategy
                     and r["completed"]]
             row.append(f"{PAPER_TABLE8[setting][strategy]:.0f}%")
-            row.append(f"{_pct(done)} (n={len(done)})" if strategy in args.strategies else "-")
+            row.append(f"{_pct(done)} (n={len(done)})" if strategy in strategies else "-")
         lines.append("| " + " | ".join(row) + " |")
-    table = "\n".join(lines)
+    return "\n".join(lines)
+
+
+def _save(out: Path, runs: list[dict[str, Any]], args: argparse.Namespace, wall: float) -> str:
+    table = _table(runs, args.settings, args.strategies)
+    # Written after every run (to a temporary file, then renamed): an interrupted table loses nothing.
+    for name, text in (("table8.md", table + "\n"),
+                       ("table8.json", json.dumps({"paper": PAPER_TABLE8, "runs": runs, "reps": args.reps,
+                                                   "budget": args.budget, "rtf": args.rtf, "jobs": args.jobs,
+                                                   "wall_time": wall}, indent=1))):
+        tmp = out / (name + ".tmp")
+        tmp.write_text(text)
+        os.replace(tmp, out / name)
+    return table
+
+
+def _key(run: dict[str, Any]) -> tuple:
+    return (run["setting"], run["strategy"], int(run["seed"]), int(run.get("budget", 8)))
+
+
+def table8(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if args.jobs < 1:
+        raise SessionError(f"--jobs {args.jobs}: give at least 1 session at a time")
+    runs: list[dict[str, Any]] = []
+    if args.resume and (out / "table8.json").exists():
+        try:
+            runs = [r for r in json.loads((out / "table8.json").read_text())["runs"] if r.get("completed")]
+        except (ValueError, KeyError, TypeError) as exc:
+            raise SessionError(f"{out / 'table8.json'} cannot be resumed from ({exc}); move it away or drop --resume") from exc
+    done = {_key(r) for r in runs}
+    # Repetition by repetition, so an interrupted table has about as many runs in every cell.
+    cells = [(s, g, rep) for rep in range(args.reps) for s in args.settings for g in args.strategies
+             if (s, g, args.seed + rep, args.budget) not in done]
+    if runs:
+        print(f"resuming: {len(runs)} completed runs kept from {out / 'table8.json'}, {len(cells)} to go")
+    started = time.monotonic()
+
+    def report(run: dict[str, Any]) -> None:
+        runs.append(run)
+        _save(out, runs, args, time.monotonic() - started)
+        tqdm.write(f"{run['setting']:12s} {run['strategy']:21s} run {run['rep'] + 1}: "
+                   + (f"recall {run['recall']:.2f} ({run['interactions']} interactions, "
+                      f"{run['sounds']} with sound, {run['failures']} failures, {run['wall_time']} s)"
+                      if run["completed"] else f"INCOMPLETE {run.get('error', '')} {run.get('failure_texts', '')}"))
+
+    bar = tqdm(total=len(cells), desc="Table 8 sessions", unit="session", disable=None)
+    if args.jobs == 1:
+        for setting, strategy, rep in cells:
+            report(_one_run(setting, strategy, rep, args, 0))
+            bar.update()
+    else:
+        counter = multiprocessing.get_context("spawn").Value("i", 0)
+        with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_slot_init, initargs=(counter,)) as pool:
+            futures = [pool.submit(_pooled_run, s, g, rep, args) for s, g, rep in cells]
+            for future in as_completed(futures):
+                report(future.result())
+                bar.update()
+    bar.close()
     wall = time.monotonic() - started
+    table = _save(out, runs, args, wall)
     print(f"\nTable 8, recall over the 72 test cases, {args.reps} runs of {args.budget} interactions "
           f"per cell ({wall / 60:.1f} min):\n{table}")
-    (out / "table8.md").write_text(table + "\n")
-    (out / "table8.json").write_text(json.dumps({"paper": PAPER_TABLE8, "runs": runs,
-                                                  "reps": args.reps, "budget": args.budget,
-                                                  "rtf": args.rtf, "wall_time": wall}, indent=1))
     print(f"written: {out / 'table8.md'}, {out / 'table8.json'}")
     return 0 if all(r["completed"] for r in runs) else 1
 

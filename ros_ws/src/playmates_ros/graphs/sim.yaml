@@ -19,17 +19,18 @@ arguments:
   latency_ms: {default: 25.0, description: "the servo ptys' reply latency to plan timeouts with: generous, a loaded machine answers late"}
   state_dir: {default: "/tmp/playmates-session/${setting}-${strategy}-${seed}", description: "where journals and session files live: the same arguments resume the same session"}
   fresh: {default: false, description: "true clears the session at every (re)start of a node; for a new session that survives a respawn, give a new state_dir instead"}
+  sim_dir: {default: /tmp/playmates-sim, description: "where the sim links the servo ptys (<sim_dir>/<robot>/ttyDXL); one per graph running at once"}
   hand_over: {default: outcome, description: "when the turn passes on: outcome (the other robot sets off while this one drives home) or home"}
   sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
 nodes:
   - name: sim
-    command: "playmates sim --setting ${setting} --robots ${learner} ${partner} --rtf ${rtf} --camera-size ${camera_size} --fps ${fps} --seed ${seed} ${sim_args}"
+    command: "playmates sim --setting ${setting} --robots ${learner} ${partner} --rtf ${rtf} --camera-size ${camera_size} --fps ${fps} --seed ${seed} --link-dir ${sim_dir} ${sim_args}"
   - for_each: {robot: "${learner} ${partner}"}
     namespace: ${robot}
     nodes:
       - executable: dynamixel
         parameters:
-          - {robot: "${robot}", port: "/tmp/playmates-sim/${robot}/ttyDXL", use_sim_time: true,
+          - {robot: "${robot}", port: "${sim_dir}/${robot}/ttyDXL", port_wait: 30.0, use_sim_time: true,
              latency_ms: "${latency_ms}"}
         respawn: true
         respawn_delay: 1.0

@@ -12,7 +12,9 @@ pty), ``latency_ms`` (0: the yaml's, at least 15 on a pty), ``rate`` (control cy
 from __future__ import annotations
 
 import math
+import os
 import sys
+import time
 from typing import Any
 
 from playmates.dynamixel import DynamixelError, RobotDriver, load_robot
@@ -44,7 +46,15 @@ class DynamixelNode(Node):
         self.base_frame = self.declare_parameter("base_frame", "base_link").value
         if not 0 < rate <= 200 or not 0 < diag_rate <= rate:
             raise DynamixelError(f"rate {rate} must be in (0, 200] Hz and diagnostics_rate {diag_rate} in (0, rate]")
+        port_wait = float(self.declare_parameter("port_wait", 0.0).value)
         self.robot = load_robot(robot_name)
+        if port and port_wait > 0 and not os.path.exists(port):
+            # A USB adapter still enumerating, or the simulated hardware not up yet: wait for the
+            # device rather than die and be respawned.
+            self.get_logger().info(f"waiting up to {port_wait:g} s for {port} to appear")
+            deadline = time.monotonic() + port_wait
+            while not os.path.exists(port) and time.monotonic() < deadline:
+                time.sleep(0.1)
         self.driver = RobotDriver.open(self.robot, port or None, latency_ms if latency_ms > 0 else None)
         self.driver.clock = self.now_s  # odometry intervals end when wheel speeds are written
         missing = self.driver.start()
