@@ -232,10 +232,10 @@ def test_learner_and_partner_nodes_take_turns_over_dds_through_the_relays(tmp_pa
                 jimmy.step(0.005)
                 jenny.step(0.005)
             assert len(jimmy.actions) == 1 and len(jenny.actions) == 1
-            # Jenny acted only after Jimmy's interaction was complete and he was home.
-            jimmy_update = next(s for s in jimmy.states if s.state == "update")
-            jenny_act = next(s for s in jenny.states if s.state == "act")
-            assert seconds(jenny_act.header.stamp) > seconds(jimmy_update.header.stamp)
+            # Jenny set off only after Jimmy's outcome was decided (the turn passes on with it).
+            jimmy_decided = next(s for s in jimmy.states if s.state == "return" and s.previous_state == "observe_outcome")
+            jenny_sets_off = next(s for s in jenny.states if s.state == "observe" and s.previous_state == "wait_turn")
+            assert seconds(jenny_sets_off.header.stamp) >= seconds(jimmy_decided.header.stamp)
             [demo] = jenny.records[:1]
             assert demo.demonstration == "goal" and demo.sound is (demo.action_type == "poke")
             observed = [s for s in jimmy.saliencies if s.update_source == "partner"]

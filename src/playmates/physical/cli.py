@@ -142,21 +142,37 @@ def _key(run: dict[str, Any]) -> tuple:
     return (run["setting"], run["strategy"], int(run["seed"]), int(run.get("budget", 8)))
 
 
+def completed_runs(path: Path) -> list[dict[str, Any]]:
+    """The completed runs of an earlier table8.json (none if there is no such file)."""
+    if not path.exists():
+        return []
+    try:
+        runs = json.loads(path.read_text())["runs"]
+        return [r for r in runs if r.get("completed") and _key(r)]
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise SessionError(f"{path} cannot be resumed from ({type(exc).__name__}: {exc}); "
+                           "move it away or drop --resume") from exc
+
+
+def plan(settings: list[str], strategies: list[str], reps: int, seed: int, budget: int,
+         done: list[dict[str, Any]]) -> list[tuple[str, str, int]]:
+    """The (setting, strategy, rep) sessions still to run, repetition by repetition.
+
+    In that order an interrupted table has about as many runs in every cell; a run already
+    ``done`` (same setting, strategy, seed and budget) is not run again.
+    """
+    have = {_key(r) for r in done}
+    return [(s, g, rep) for rep in range(reps) for s in settings for g in strategies
+            if (s, g, seed + rep, budget) not in have]
+
+
 def table8(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.jobs < 1:
         raise SessionError(f"--jobs {args.jobs}: give at least 1 session at a time")
-    runs: list[dict[str, Any]] = []
-    if args.resume and (out / "table8.json").exists():
-        try:
-            runs = [r for r in json.loads((out / "table8.json").read_text())["runs"] if r.get("completed")]
-        except (ValueError, KeyError, TypeError) as exc:
-            raise SessionError(f"{out / 'table8.json'} cannot be resumed from ({exc}); move it away or drop --resume") from exc
-    done = {_key(r) for r in runs}
-    # Repetition by repetition, so an interrupted table has about as many runs in every cell.
-    cells = [(s, g, rep) for rep in range(args.reps) for s in args.settings for g in args.strategies
-             if (s, g, args.seed + rep, args.budget) not in done]
+    runs = completed_runs(out / "table8.json") if args.resume else []
+    cells = plan(args.settings, args.strategies, args.reps, args.seed, args.budget, runs)
     if runs:
         print(f"resuming: {len(runs)} completed runs kept from {out / 'table8.json'}, {len(cells)} to go")
     started = time.monotonic()

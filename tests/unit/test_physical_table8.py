@@ -1,0 +1,48 @@
+"""Planning Table 8's sessions: repetition by repetition, and resuming an interrupted table."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from playmates.physical.cli import completed_runs, plan
+from playmates.session import SessionError
+
+SETTINGS = ["act50-obj50", "act3-obj25"]
+STRATEGIES = ["stimulus-enhancement", "blind-mimicking"]
+
+
+def test_sessions_go_repetition_by_repetition_so_an_interrupted_table_is_balanced():
+    cells = plan(SETTINGS, STRATEGIES, reps=3, seed=1, budget=8, done=[])
+    assert len(cells) == 12
+    first_four = cells[:4]
+    assert {rep for _, _, rep in first_four} == {0}
+    assert {(s, g) for s, g, _ in first_four} == {(s, g) for s in SETTINGS for g in STRATEGIES}
+    assert [rep for _, _, rep in cells] == sorted(rep for _, _, rep in cells)
+
+
+def test_resume_keeps_completed_runs_and_reruns_failed_and_other_budgets(tmp_path):
+    runs = [
+        {"setting": "act50-obj50", "strategy": "blind-mimicking", "seed": 1, "budget": 8, "completed": True, "recall": 1.0},
+        {"setting": "act3-obj25", "strategy": "blind-mimicking", "seed": 2, "budget": 8, "completed": False},
+        {"setting": "act3-obj25", "strategy": "stimulus-enhancement", "seed": 1, "budget": 4, "completed": True},
+    ]
+    path = tmp_path / "table8.json"
+    path.write_text(json.dumps({"runs": runs}))
+    kept = completed_runs(path)
+    assert [(r["setting"], r["strategy"], r["seed"]) for r in kept] == [
+        ("act50-obj50", "blind-mimicking", 1), ("act3-obj25", "stimulus-enhancement", 1)]
+    cells = plan(SETTINGS, STRATEGIES, reps=2, seed=1, budget=8, done=kept)
+    assert ("act50-obj50", "blind-mimicking", 0) not in cells           # done: kept
+    assert ("act3-obj25", "blind-mimicking", 1) in cells                # failed: run again
+    assert ("act3-obj25", "stimulus-enhancement", 0) in cells           # done with another budget
+    assert len(cells) == 7
+
+
+def test_a_mangled_table_is_refused_by_name(tmp_path):
+    path = tmp_path / "table8.json"
+    path.write_text('{"runs": [{"setting": "act50-obj50", "comple')
+    with pytest.raises(SessionError, match="table8.json cannot be resumed from"):
+        completed_runs(path)
+    assert completed_runs(tmp_path / "absent.json") == []
