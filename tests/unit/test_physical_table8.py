@@ -46,3 +46,13 @@ def test_a_mangled_table_is_refused_by_name(tmp_path):
     with pytest.raises(SessionError, match="table8.json cannot be resumed from"):
         completed_runs(path)
     assert completed_runs(tmp_path / "absent.json") == []
+
+
+def test_the_figure_is_drawn_from_completed_runs_only(tmp_path):
+    from playmates.physical.plot import table8_figure
+
+    runs = [{"setting": "act50-obj50", "strategy": "blind-mimicking", "completed": True, "recall": 0.8},
+            {"setting": "act50-obj50", "strategy": "blind-mimicking", "completed": False, "recall": float("nan")},
+            {"setting": "act3-obj25", "strategy": "stimulus-enhancement", "completed": True, "recall": 0.2}]
+    path = table8_figure(runs, SETTINGS, tmp_path / "table8.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000

@@ -201,9 +201,12 @@ def table8(args: argparse.Namespace) -> int:
     bar.close()
     wall = time.monotonic() - started
     table = _save(out, runs, args, wall)
+    from playmates.physical.plot import table8_figure
+
+    figure = table8_figure(runs, args.settings, out / "table8.png")
     print(f"\nTable 8, recall over the 72 test cases, {args.reps} runs of {args.budget} interactions "
           f"per cell ({wall / 60:.1f} min):\n{table}")
-    print(f"written: {out / 'table8.md'}, {out / 'table8.json'}")
+    print(f"written: {out / 'table8.md'}, {out / 'table8.json'}, {figure}")
     return 0 if all(r["completed"] for r in runs) else 1
 
 
