@@ -24,7 +24,8 @@ from typing import Any
 from tqdm import tqdm
 
 from playmates.physical import PAPER_TABLE8, ROW_LABELS, STRATEGIES
-from playmates.session import SessionConfig, SessionError, run_session
+from playmates.domain import physical_environment
+from playmates.session import SessionConfig, SessionError, action_text, run_session
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -36,16 +37,18 @@ def register(sub: argparse._SubParsersAction) -> None:
                          description="Run Table 8's 4 settings x 2 strategies x --reps sessions.")
     t.add_argument("--reps", type=int, default=5, help="runs per cell (paper: 5)")
     t.add_argument("--budget", type=int, default=8, help="interactions per run (paper: 8)")
-    t.add_argument("--rtf", type=float, default=1.5, help="real-time factor of the simulated hardware")
+    t.add_argument("--rtf", type=float, default=1.4,
+                   help="real-time factor of each session's simulated hardware (default 1.4: two sessions at "
+                   "once sustain about 1.3 each on 2 cores)")
     t.add_argument("--settings", nargs="+", default=list(PAPER_TABLE8), choices=list(PAPER_TABLE8))
     t.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=list(STRATEGIES))
     t.add_argument("--seed", type=int, default=1, help="run r uses seed SEED + r")
     t.add_argument("--out", default="results/physical", help="folder for table8.json/.md and logs")
     t.add_argument("--domain-id", type=int, default=None,
                    help="DDS domain of the sessions (default $ROS_DOMAIN_ID); with --jobs N, N domains from it")
-    t.add_argument("--jobs", type=int, default=1,
-                   help="sessions at once, each its own graph, DDS domain and servo ptys (default 1: a "
-                   "session takes about 1.1 cores at --rtf 1.5, so 2 cores hold one)")
+    t.add_argument("--jobs", type=int, default=2,
+                   help="sessions at once, each its own graph, DDS domain and servo ptys (default 2: a "
+                   "session takes about 0.85 cores at 1.3x real time, so 2 cores hold two)")
     t.add_argument("--resume", action="store_true",
                    help="keep the completed runs of --out's table8.json and run only the missing ones")
     t.set_defaults(func=table8)
@@ -87,7 +90,13 @@ def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace, sl
         result = run_session(config)
     except SessionError as exc:
         return {**run, "completed": False, "recall": math.nan, "error": str(exc)}
+    env = physical_environment(setting)
+    records = result.interactions + result.demonstrations
+    faithful = sum(env.sounds(r["object_id"], action_text(r)) == r["sound"] for r in records)
     return {**run, "completed": result.completed, "recall": result.recall,
+            # How many interactions (both robots') were heard as the setting says the intended
+            # object and action sound: where they differ, motion or perception got in the way.
+            "outcomes_as_the_setting_says": faithful, "outcomes": len(records),
             "accuracy": result.model.get("accuracy", math.nan),
             "correct_decision": result.model.get("correct_decision", math.nan),
             "interactions": len(result.interactions),
@@ -182,7 +191,9 @@ def table8(args: argparse.Namespace) -> int:
         _save(out, runs, args, time.monotonic() - started)
         tqdm.write(f"{run['setting']:12s} {run['strategy']:21s} run {run['rep'] + 1}: "
                    + (f"recall {run['recall']:.2f} ({run['interactions']} interactions, "
-                      f"{run['sounds']} with sound, {run['failures']} failures, {run['wall_time']} s)"
+                      f"{run['sounds']} with sound, {run['failures']} failures, "
+                      f"{run['outcomes_as_the_setting_says']}/{run['outcomes']} outcomes as the setting says, "
+                      f"{run['wall_time']} s)"
                       if run["completed"] else f"INCOMPLETE {run.get('error', '')} {run.get('failure_texts', '')}"))
 
     bar = tqdm(total=len(cells), desc="Table 8 sessions", unit="session", disable=None)
