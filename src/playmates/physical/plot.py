@@ -33,7 +33,9 @@ def table8_figure(runs: list[dict[str, Any]], settings: list[str], path: Path) -
             if recalls:
                 ax.bar(x0 + width / 2, statistics.fmean(recalls), width, color=colour,
                        label=f"{SHORT[strategy]}, graph" if i == 0 else None)
-                ax.scatter([x0 + width / 2] * len(recalls), recalls, s=12, color="black", zorder=3,
+                # Side by side, so that runs with the same recall stay countable.
+                xs = [x0 + width / 2 + (k - (len(recalls) - 1) / 2) * width / 6 for k in range(len(recalls))]
+                ax.scatter(xs, sorted(recalls), s=10, color="black", zorder=3,
                            label="one run" if i == 0 and j == 0 else None)
                 ax.text(x0 + width / 2, 103, f"n={len(recalls)}", ha="center", fontsize=7)
     ax.set_xticks(range(len(settings)), [ROW_LABELS[s] for s in settings], fontsize=8)
