@@ -7,7 +7,7 @@ configuration, the same setting, strategy and seed each time, and prints per ses
 * sim s per round (one learner interaction and one demonstration);
 * CPU s of the whole graph (every process of the launch, from getrusage of the reaped
   children) per sim s and per round: the figure that bounds how fast a 2-core machine can go;
-* the ratio of each figure to the baseline's, run in the same process.
+* the ratios of wall time and of CPU per round to the baseline's, run in the same process.
 
 Configurations (``--configs``, default both):
 
@@ -69,16 +69,17 @@ def main(argv: list[str] | None = None) -> int:
 
     print()
     print(f"{'config':9s} {'done':>5s} {'wall s':>7s} {'sim s':>7s} {'rtf':>5s} {'sim s/round':>11s} "
-          f"{'CPU s':>7s} {'CPU/sim s':>9s} {'CPU s/round':>11s} {'wall ratio':>10s}")
+          f"{'CPU s':>7s} {'CPU/sim s':>9s} {'CPU s/round':>11s} {'wall ratio':>10s} {'CPU ratio':>9s}")
     base = rows[0]
     for name, result, cpu, rounds in rows:
         sim = result.sim_time or float("nan")
         ratio = result.wall_time / base[1].wall_time
+        cpu_ratio = (cpu / rounds) / (base[2] / base[3])
         print(f"{name:9s} {len(result.interactions):5d} {result.wall_time:7.1f} {sim:7.1f} "
               f"{sim / result.wall_time:5.2f} {sim / rounds:11.1f} {cpu:7.1f} {cpu / sim:9.3f} "
-              f"{cpu / rounds:11.1f} {ratio:10.2f}")
-    print(f"(machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end; "
-          "wall includes ~30 s of start-up per session)")
+              f"{cpu / rounds:11.1f} {ratio:10.2f} {cpu_ratio:9.2f}")
+    print(f"(machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end; wall, sim and "
+          "CPU include each session's start-up and stop)")
     return 0 if all(r[1].completed for r in rows) else 1
 
 

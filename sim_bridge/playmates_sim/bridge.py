@@ -18,8 +18,8 @@ import sys
 import threading
 import time
 
-from playmates_ros.ros import Node, QoSProfile, get_message, qos_profile_sensor_data, rclpy
-from playmates_ros.ros import DurabilityPolicy, ReliabilityPolicy
+from playmates_ros.qos import AUDIO, SENSOR, latched, reliable
+from playmates_ros.ros import Node, get_message, rclpy
 from playmates_sim import SimError
 from playmates_sim import ground_truth as gt
 from playmates_sim.clock import RateMeter
@@ -28,10 +28,9 @@ from playmates_sim.simulation import Simulation, SimOptions, StepOutput
 
 log = logging.getLogger("playmates_sim")
 
-AUDIO_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-OUTCOMES_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+CLOCK_QOS = reliable(1)
+LATCHED = latched(1)
+OUTCOMES_QOS = latched(100)
 POSE_PERIOD_NS = 100_000_000
 GIL_SWITCH_INTERVAL = 0.0002  # s
 HOLD_POLL = 0.0005  # s between looks at a lagging driver's bus
@@ -55,12 +54,12 @@ class SimBridgeNode(Node):
         self.clock_pub = self.create_publisher(self.Clock, "/clock", CLOCK_QOS)
         # With a render worker, the worker process publishes the images (playmates_sim.render_worker).
         self.image_pubs = {} if sim.render_worker is not None else {
-            r: self.create_publisher(self.Image, f"/{r}/camera/image_raw", qos_profile_sensor_data) for r in sim.cameras}
-        self.audio_pubs = {r: self.create_publisher(self.Audio, f"/{r}/audio", AUDIO_QOS) for r in sim.microphones}
+            r: self.create_publisher(self.Image, f"/{r}/camera/image_raw", SENSOR) for r in sim.cameras}
+        self.audio_pubs = {r: self.create_publisher(self.Audio, f"/{r}/audio", AUDIO) for r in sim.microphones}
         self.objects_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthObjects"), gt.OBJECTS_TOPIC, LATCHED)
         self.outcomes_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthOutcome"), gt.OUTCOMES_TOPIC, OUTCOMES_QOS)
         self.faults_pub = self.create_publisher(self.String, gt.FAULTS_TOPIC, OUTCOMES_QOS)
-        self.pose_pubs = {r: self.create_publisher(get_message("geometry_msgs/msg/PoseStamped"), gt.pose_topic(r), qos_profile_sensor_data)
+        self.pose_pubs = {r: self.create_publisher(get_message("geometry_msgs/msg/PoseStamped"), gt.pose_topic(r), SENSOR)
                           for r in sim.world.robots}
         self._faults_seen = 0
         self._next_pose_ns = 0

@@ -48,8 +48,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--rtf", type=float, default=1.0,
                    help="real-time factor: sim seconds per wall second (default 1; 0 = as fast as possible)")
     p.add_argument("--step", type=float, default=0.005, help="physics step in sim seconds (default 0.005)")
-    p.add_argument("--clock-rate", type=float, default=50.0,
-                   help="/clock messages per sim second (default 50: every node with use_sim_time receives each "
+    p.add_argument("--clock-rate", type=float, default=1.0 / SimOptions.clock_period,
+                   help="/clock messages per sim second (default %(default)g: every node with use_sim_time receives each "
                    "one, so this is a cost paid 12 times; sim-time timers fire to within one period)")
     p.add_argument("--faults", type=Path, help="fault file (YAML, see docs/sim.md)")
     p.add_argument("--fault", action="append", default=[], metavar="SPEC",
@@ -67,9 +67,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--lighting", type=float, default=1.0, help="light level, 1 = the calibration room, 0 = dark")
     p.add_argument("--image-noise", type=float, default=3.0, help="sensor noise, std in 8-bit units (default 3)")
     p.add_argument("--no-timing", action="store_true", help="servos answer at once (no return delay or byte time)")
-    p.add_argument("--reply-spin", type=float, default=0.0002, metavar="S",
+    p.add_argument("--reply-spin", type=float, default=SimOptions.reply_spin, metavar="S",
                    help="a servo reply busy-waits the last S seconds before it is due, sleeping before that "
-                   "(default 0.0002: a pty's reply timeout is >= 32 ms, so a late wake-up costs nothing)")
+                   "(default %(default)g: a pty's reply timeout is >= 32 ms, so a late wake-up costs nothing)")
     p.add_argument("--render-inline", action="store_true",
                    help="draw camera frames in the bridge process instead of a worker process")
     p.add_argument("--no-hold", action="store_true",

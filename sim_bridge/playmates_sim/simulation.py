@@ -24,6 +24,7 @@ from playmates_sim.clock import SimClock
 from playmates_sim.faults import SERVO_KINDS, Fault, FaultSchedule
 from playmates_sim.layout import Pose
 from playmates_sim.microphone import Chunk, VirtualMicrophone, audio_settings
+from playmates_sim.servos.bus import REPLY_SPIN
 from playmates_sim.settings import Setting, load_setting
 from playmates_sim.world import Outcome, World
 
@@ -67,7 +68,7 @@ class SimOptions:
     block_size: int = 0
     noise_dbfs: float = -50.0
     emulate_timing: bool = True
-    reply_spin: float = 0.0002  # s a servo reply spins before it is due (playmates_sim.servos.bus)
+    reply_spin: float = REPLY_SPIN  # s a servo reply spins before it is due
     seed: int = 0
     render_process: bool = False  # draw and publish frames in a worker process (the bridge does)
     #: Start poses other than home: robot -> (x, y, yaw), or robot -> (object id, distance m)

@@ -26,11 +26,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from playmates.dynamixel.port import sleep_until
-
-#: Spin only the last 0.2 ms before a reply is due: a pty's reply timeout is >= 32 ms
-#: (playmates.dynamixel.port.PTY_LATENCY_MS), so a sleep that returns a little late costs
-#: nothing, while spinning the whole return delay of every reply burnt a third of a core.
-REPLY_SPIN = 0.0002
 from playmates.dynamixel.protocol import (
     BROADCAST_ID,
     SYNC_WRITE,
@@ -42,6 +37,11 @@ from playmates.dynamixel.protocol import (
 from playmates.dynamixel.robot import RobotDescription, load_robot
 from playmates_sim import SimError
 from playmates_sim.servos.servo import Reply, VirtualAX12
+
+#: Spin only the last 0.2 ms before a reply is due: a pty's reply timeout is >= 32 ms
+#: (playmates.dynamixel.port.PTY_LATENCY_MS), so a sleep that returns a little late costs
+#: nothing, while spinning the whole return delay of every reply burnt a third of a core.
+REPLY_SPIN = 0.0002
 
 log = logging.getLogger(__name__)
 

@@ -372,9 +372,14 @@ class Behaviour:
             detail = (f"no known object in view for {self.settings.timeouts.observe:g} s: turning to "
                       f"{offset:+.2f} rad from the home heading to search ({self.search}/{len(loc.search)})")
         self._enter(OBSERVE, now, detail=detail)
+        self._turn_in_place(heading, now)
+        return True
+
+    def _turn_in_place(self, heading: float, now: float) -> None:
+        """Start turning on the spot to ``heading`` (odometry frame); _drive says when it is there."""
+        assert self.pose is not None
         self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, heading), self.settings.limits)
         self._drive(self.pose, now)
-        return True
 
     # ---- the neck ----
     def _turn_neck(self, angle: float | None, now: float) -> None:
@@ -622,9 +627,7 @@ class Behaviour:
                 attempt.phase = "nudge"
                 log.info("%s: turning %+.3f rad to face %s (seen %+.3f rad off the axis)", self.settings.robot,
                          turn, place.id, min(same, key=lambda b: abs(b.bearing)).bearing)
-                self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, wrap(self.pose.yaw + turn)),
-                                       self.settings.limits)
-                self._drive(self.pose, now)
+                self._turn_in_place(wrap(self.pose.yaw + turn), now)
                 return
         blob = None if blind else target_blob(frame)
         if blob is not None and abs(blob.bearing) > adjustment.max_bearing:
@@ -799,9 +802,7 @@ class Behaviour:
                          "to look (%d/%d)", self.settings.robot, attempt.choice.object_id, self.last_rejection,
                          offset, attempt.check_turns, len(loc.search))
                 attempt.phase = "checkpoint"
-                self.motion = GoToPose(Pose2D(self.pose.x, self.pose.y, wrap(self._home_heading() + offset)),
-                                       self.settings.limits)
-                self._drive(self.pose, now)
+                self._turn_in_place(wrap(self._home_heading() + offset), now)
             else:
                 log.info("%s: no fix at the checkpoint to %s (%s): driving on by odometry", self.settings.robot,
                          attempt.choice.object_id, self.last_rejection)

@@ -146,11 +146,11 @@ def _device_group(path: str) -> str:
         return "dialout"
 
 
-def sleep_until(deadline: float, spin: float = 0.002) -> None:
+def sleep_until(deadline: float, spin: float) -> None:
     """Wait until ``time.perf_counter()`` reaches ``deadline``: sleep, but spin the last ``spin`` s.
 
-    A sleep of under a millisecond or two can return many milliseconds late on a busy machine,
-    which would make an emulated servo miss its reply time; a short spin does not.
+    A short sleep can return late on a busy machine; the spin bounds how late the caller (an
+    emulated servo's reply) may be, at the cost of the CPU it burns.
     """
     while True:
         left = deadline - time.perf_counter()

@@ -75,15 +75,27 @@ def _pct(values: list[float]) -> str:
     return "n/a" if not values else f"{100 * statistics.fmean(values):.0f}%"
 
 
-def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace, slot: int) -> dict[str, Any]:
+#: Which of the --jobs worker processes this is (1..N); 0 in the main process.
+_SLOT = 0
+
+
+def _slot_init(counter) -> None:  # noqa: ANN001 - a multiprocessing.Value
+    global _SLOT
+    with counter.get_lock():
+        counter.value += 1
+        _SLOT = counter.value
+
+
+def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) -> dict[str, Any]:
     """One Table 8 session (in a worker process when --jobs > 1); never raises for a failed session."""
     out = Path(args.out)
     domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
-    domain += slot  # sessions running at once must not hear each other
+    # Sessions running at once must not hear each other nor share servo ptys.
     config = SessionConfig(setting=setting, strategy=strategy, budget=args.budget,
-                           batch=args.budget, seed=args.seed + rep, rtf=args.rtf, domain_id=domain,
-                           sim_dir=f"/tmp/playmates-sim-{os.getpid()}" if slot else "/tmp/playmates-sim",
+                           batch=args.budget, seed=args.seed + rep, rtf=args.rtf, domain_id=domain + _SLOT,
                            state_dir=tempfile.mkdtemp(prefix=f"table8-{setting}-{strategy}-{rep}-", dir=out))
+    if _SLOT:
+        config.sim_dir = f"/tmp/playmates-sim-{os.getpid()}"
     run: dict[str, Any] = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
                            "budget": args.budget, "rtf": args.rtf}
     try:
@@ -104,20 +116,6 @@ def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace, sl
             "failures": len(result.failures), "failure_texts": result.failures[-5:],
             "wall_time": round(result.wall_time, 1), "sim_time": round(result.sim_time, 1),
             "log": result.log_path}
-
-
-def _slot_init(counter) -> None:  # noqa: ANN001 - a multiprocessing.Value
-    global _SLOT
-    with counter.get_lock():
-        counter.value += 1
-        _SLOT = counter.value
-
-
-_SLOT = 0
-
-
-def _pooled_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) -> dict[str, Any]:
-    return _one_run(setting, strategy, rep, args, _SLOT)
 
 
 def _table(runs: list[dict[str, Any]], settings: list[str], strategies: list[str]) -> str:
@@ -199,13 +197,13 @@ def table8(args: argparse.Namespace) -> int:
     bar = tqdm(total=len(cells), desc="Table 8 sessions", unit="session", disable=None)
     if args.jobs == 1:
         for setting, strategy, rep in cells:
-            report(_one_run(setting, strategy, rep, args, 0))
+            report(_one_run(setting, strategy, rep, args))
             bar.update()
     else:
         counter = multiprocessing.get_context("spawn").Value("i", 0)
         with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn"),
                                  initializer=_slot_init, initargs=(counter,)) as pool:
-            futures = [pool.submit(_pooled_run, s, g, rep, args) for s, g, rep in cells]
+            futures = [pool.submit(_one_run, s, g, rep, args) for s, g, rep in cells]
             for future in as_completed(futures):
                 report(future.result())
                 bar.update()

@@ -108,10 +108,9 @@ class Context:
                 # finalize readers, conditions and participants of a reference cycle in any order.
                 # Peers see our readers and writers disappear at once instead of after a lease.
                 # Python objects still holding handles get errors, never dangling memory.
-                try:
-                    participant._delete(participant._ref)
-                except Exception:  # noqa: BLE001  (already gone)
-                    pass
+                from playmates.runtime.dds import delete_entity
+
+                delete_entity(participant)
             self._participant = None
             self._topics = None
             self._guard = None

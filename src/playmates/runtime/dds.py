@@ -142,7 +142,7 @@ class RawWriter:
 
     def close(self) -> None:
         # Delete now, not when Python collects it: peers see the writer go at once (as with rclpy).
-        _delete(self.writer)
+        delete_entity(self.writer)
         self.writer = None  # type: ignore[assignment]
 
 
@@ -173,13 +173,13 @@ class RawReader:
         return self.reader.guid.bytes
 
     def close(self) -> None:
-        _delete(self.condition)
-        _delete(self.reader)
+        delete_entity(self.condition)
+        delete_entity(self.reader)
         self.condition = None  # type: ignore[assignment]
         self.reader = None  # type: ignore[assignment]
 
 
-def _delete(entity: Any) -> None:
+def delete_entity(entity: Any) -> None:
     """dds_delete an entity now; a later collection of the Python object is then a no-op error."""
     if entity is None:
         return
