@@ -19,6 +19,8 @@ from playmates_sim.faults import FaultSchedule, parse_spec
 from playmates_sim.layout import Pose
 from playmates_sim.simulation import Simulation, SimOptions
 
+SIM_GRAPH_LATENCY_MS = 25.0  # ros_ws/src/playmates_ros/graphs/sim.yaml's latency_ms
+
 
 class Running:
     """A Simulation stepping in a background thread at its real-time factor."""
@@ -105,7 +107,9 @@ def simulation(tmp_path):
         if at is not None:
             sim.world.robots["jimmy"].body.pose = Pose(at[0], at[1], 0.0)
         desc = sim.models["jimmy"].description
-        driver = RobotDriver.open(desc, port=str(tmp_path / "jimmy" / "ttyDXL"))
+        # Reply timeouts planned as the sim graph plans them (latency_ms 25): a reply that a
+        # loaded machine delivers after a shorter timeout would be counted as lost, not as what it was.
+        driver = RobotDriver.open(desc, port=str(tmp_path / "jimmy" / "ttyDXL"), latency_ms=SIM_GRAPH_LATENCY_MS)
         assert driver.start() == []
         made.append((sim, driver))
         return sim, driver
