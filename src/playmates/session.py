@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from playmates.errors import PlaymatesError
+from playmates.launch.dds import local_environment
 
 #: Where the launcher keeps its loopback-only Cyclone DDS configuration.
 LOCAL_DDS = Path(__file__).resolve().parent / "launch" / "cyclonedds-local.xml"
@@ -122,15 +123,26 @@ class _Observer:
     """A runtime node in this process that listens to both robots."""
 
     def __init__(self, config: SessionConfig, on_event: Event) -> None:
-        from playmates.runtime.context import Context
-        from playmates.runtime.executors import SingleThreadedExecutor
-        from playmates.runtime.messages import get_message
-        from playmates.runtime.node import Node
-        from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from playmates_ros.ros import (
+            BACKEND,
+            DurabilityPolicy,
+            Node,
+            QoSProfile,
+            ReliabilityPolicy,
+            SingleThreadedExecutor,
+            get_message,
+            rclpy,
+        )
 
         self.config, self.on_event = config, on_event
-        self.context = Context()
-        self.context.init([], domain_id=config.domain_id)
+        if BACKEND == "rclpy":
+            self.context = rclpy.Context()
+            rclpy.init(args=[], context=self.context, domain_id=config.domain_id)
+        else:
+            from playmates.runtime.context import Context
+
+            self.context = Context()
+            self.context.init([], domain_id=config.domain_id)
         self.node = Node("session_observer", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -220,7 +232,8 @@ class _Observer:
     def close(self) -> None:
         if self.context.ok():
             self.node.destroy_node()
-            self.context.shutdown()
+            self.executor.shutdown()
+            self.context.try_shutdown() if hasattr(self.context, "try_shutdown") else self.context.shutdown()
 
 
 def _stop(proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
@@ -245,7 +258,7 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
     log_path.parent.mkdir(parents=True, exist_ok=True)
     # This process must speak the same DDS as the graph: loopback only, same domain.
     os.environ["CYCLONEDDS_URI"] = LOCAL_DDS.as_uri()
-    os.environ["ROS_DOMAIN_ID"] = str(config.domain_id)
+    os.environ.update(local_environment(config.domain_id))
     argv = [sys.executable, "-m", "playmates.cli", "launch", "sim", "--local",
             "--domain-id", str(config.domain_id), *config.graph_arguments()]
     started = time.monotonic()

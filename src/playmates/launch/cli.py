@@ -8,6 +8,7 @@ import shlex
 import sys
 
 from playmates.launch.graph import Graph, NodeSpec, find_graph, load_graph, read_graph
+from playmates.launch.dds import local_environment
 from playmates.launch.supervisor import LOCAL_CYCLONEDDS, Supervisor
 
 EPILOG = """\
@@ -99,6 +100,7 @@ def environment(local: bool, domain_id: int | None) -> dict[str, str]:
     env = dict(os.environ)
     if local:
         env["CYCLONEDDS_URI"] = LOCAL_CYCLONEDDS.as_uri()
+        env.update(local_environment())
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     return env

@@ -47,7 +47,14 @@ if _rclpy is not None:
     from rclpy.duration import Duration
     from rclpy.parameter import Parameter
     from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor, SingleThreadedExecutor
-    from rosidl_runtime_py.utilities import get_message
+    try:
+        from rosidl_runtime_py.utilities import get_message
+    except ImportError:  # the pip wheels have no rosidl_runtime_py
+        import importlib
+
+        def get_message(identifier: str) -> Any:
+            pkg, _, name = identifier.replace("/msg/", "/").partition("/")
+            return getattr(importlib.import_module(f"{pkg}.msg"), name)
 else:
     BACKEND = "cyclonedds"
     from playmates import runtime as rclpy
