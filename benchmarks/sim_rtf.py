@@ -11,7 +11,7 @@ Runs the bridge's loop (playmates_sim.simulation.Simulation) as fast as it can (
 * sensors, neck nodding: the worst case, the necks never still, so every frame misses the
   renderer's cache of the empty room (a full-frame ray cast);
 * with --dds: the moving case again with the bridge node publishing every frame, audio block,
-  /clock tick and ground-truth pose over Cyclone DDS (serialisation and writes included); and
+  /clock tick and ground-truth pose over Fast DDS (rclpy; serialisation and writes included); and
   once more as ``playmates sim`` runs, frames drawn and published by the render worker process
   on the other core (here the loop waits for the worker rather than dropping frames, so every
   frame is drawn and the figure is what the bridge sustains without dropping any).
@@ -74,7 +74,7 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
         node = None
         try:
             if dds:
-                from playmates_ros.ros import rclpy
+                import rclpy
                 from playmates_sim.bridge import SimBridgeNode
 
                 rclpy.init()
@@ -102,7 +102,7 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
             overruns = sim.render_worker.overruns if sim.render_worker is not None else 0
         finally:
             if node is not None:
-                from playmates_ros.ros import rclpy
+                import rclpy
 
                 node.destroy_node()
                 rclpy.shutdown()
@@ -148,9 +148,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"ratio to baseline: sensors still {still / base:.3f}, moving {moving / base:.3f}, "
           f"neck nodding {nodding / base:.3f}")
     if args.dds:
-        if "CYCLONEDDS_URI" not in os.environ:
-            os.environ["CYCLONEDDS_URI"] = (Path(__file__).resolve().parents[1] / "tests" / "cyclonedds-loopback.xml").as_uri()
-        os.environ.setdefault("PLAYMATES_BACKEND", "cyclonedds")
+        from playmates.launch.dds import local_environment
+
+        for key, value in local_environment().items():
+            os.environ.setdefault(key, value)
         dds = run_case("sensors, moving + DDS", args.seconds, options(True), True, True)
         print(f"ratio to baseline: sensors moving with DDS publishing {dds / base:.3f}")
         worker_options = options(True)

@@ -20,14 +20,14 @@ ENV DEBIAN_FRONTEND=noninteractive \
     PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1 \
     PYTHONUNBUFFERED=1 \
-    RMW_IMPLEMENTATION=rmw_cyclonedds_cpp \
-    PLAYMATES_BACKEND=rclpy \
-    PLAYMATES_ROOT=/opt/playmates
+    PLAYMATES_ROOT=/opt/playmates \
+    FASTRTPS_DEFAULT_PROFILES_FILE=/opt/playmates/src/playmates/launch/fastdds.xml
 
 # What rosdep does not bring: pip (for rosdep's -pip keys and the core), PortAudio's library
 # (sounddevice loads it at run time), socat (the simulated servo bus between containers), the
-# core's plotting and progress-bar libraries (its CLI), Cyclone DDS for ROS 2: the middleware
-# the pure-pip runtime speaks, so robots and pip-only machines see each other.
+# core's plotting and progress-bar libraries (its CLI). The middleware is Jazzy's default, Fast
+# DDS (in the base image), the one the pip wheels of rclpy bring too; the profile above gives it
+# a 16 MB shared-memory segment for camera images (docs/runtime.md).
 # Versions are not pinned (hadolint DL3008), like the ros:jazzy image's own: they follow
 # Ubuntu 24.04 and the Jazzy sync that the base image is built from.
 # hadolint ignore=DL3008
@@ -37,7 +37,6 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
       socat \
       python3-matplotlib \
       python3-tqdm \
-      ros-jazzy-rmw-cyclonedds-cpp \
     && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /opt/playmates
@@ -58,8 +57,8 @@ COPY . /opt/playmates
 # --no-deps: its dependencies came from apt through rosdep above. Letting pip resolve them
 # would replace Ubuntu's numpy 1.26 with numpy 2 (opencv-python pulls it in), and ROS's
 # compiled message support, built against Ubuntu's numpy, would stop importing. mcap has no
-# apt package: pip, with numpy pinned to the installed one. The Python binding of Cyclone DDS
-# (pyproject's cyclonedds) is the pure-pip runtime only; rclpy takes its place here.
+# apt package: pip, with numpy pinned to the installed one. pyproject's ros-jazzy-* wheels are
+# the pip-only machines' rclpy; here ROS's own packages from apt are used.
 RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/system-numpy.txt \
     && python3 -m pip install --no-deps -e /opt/playmates \
     && python3 -m pip install -c /tmp/system-numpy.txt mcap \

@@ -11,8 +11,9 @@
 #
 #   ROBOT=jimmy docker compose -f docker/compose.yaml --profile hardware up robot
 #
-# docs/packaging.md has the details. DDS discovery runs over the compose network's multicast;
-# set ROS_DOMAIN_ID to keep several stacks on one host apart.
+# docs/packaging.md has the details. DDS (Fast DDS, Jazzy's default) discovers over the compose
+# network's multicast and talks UDP between containers (shared memory only inside one); set
+# ROS_DOMAIN_ID to keep several stacks on one host apart.
 name: playmates
 
 x-image: &image
@@ -31,7 +32,6 @@ x-playmates: &playmates
 
 x-environment: &environment
   ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-0}
-  RMW_IMPLEMENTATION: rmw_cyclonedds_cpp
 
 services:
   sim:

@@ -1,8 +1,9 @@
-"""Test-wide set-up: real DDS on loopback, one DDS domain per pytest run.
+"""Test-wide set-up: real DDS on this host only, one DDS domain per pytest run.
 
 Every process a test starts inherits these variables, so nodes, tools and the simulated
-hardware talk over Cyclone DDS on 127.0.0.1 only, and two test runs on one machine (or a test
-run beside a running demo) never hear each other.
+hardware talk over Fast DDS on this host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST: shared
+memory and loopback, no multicast), with the project's Fast DDS profile, and two test runs on
+one machine (or a test run beside a running demo) never hear each other.
 """
 
 from __future__ import annotations
@@ -16,8 +17,13 @@ ROOT = TESTS.parent
 # Shared helpers for all suites live in tests/support (import support.<module>).
 sys.path.insert(0, str(TESTS))
 
-os.environ["CYCLONEDDS_URI"] = (TESTS / "cyclonedds-loopback.xml").as_uri()
-# Domains 1..200 keep every port of the range below 65535; the pid spreads concurrent runs.
+from playmates.launch.dds import local_environment  # noqa: E402
+
+os.environ.update(local_environment())
+# Fast DDS computes ports from the domain (7400 + 250 x domain): 1..200 stays below 65535,
+# and the pid spreads concurrent runs.
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 200))
-os.environ.setdefault("PLAYMATES_BACKEND", "cyclonedds")
+# Generated message classes check every field assignment, as the imitation runtime did, so a
+# node that puts an int into a float field fails here, not silently on the wire.
+os.environ.setdefault("ROS_PYTHON_CHECK_FIELDS", "1")
 os.environ.setdefault("MPLBACKEND", "Agg")

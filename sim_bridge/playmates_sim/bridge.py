@@ -13,18 +13,29 @@ background thread for parameter changes.
 
 from __future__ import annotations
 
+import array
 import logging
 import sys
 import threading
 import time
 
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from playmates_msgs.msg import AudioChunk, GroundTruthObjects, GroundTruthOutcome
 from playmates_ros.qos import AUDIO, SENSOR, latched, reliable
-from playmates_ros.ros import Node, get_message, rclpy
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
 from playmates_sim import SimError
 from playmates_sim import ground_truth as gt
 from playmates_sim.clock import RateMeter
 from playmates_sim.faults import FaultSchedule
-from playmates_sim.simulation import Simulation, SimOptions, StepOutput
+from playmates_sim.simulation import SimOptions, Simulation, StepOutput
 
 log = logging.getLogger("playmates_sim")
 
@@ -47,23 +58,19 @@ class SimBridgeNode(Node):
         self.declare_parameter("real_time_factor", float(o.rtf))
         self.declare_parameter("lighting", float(o.lighting))
         self.add_on_set_parameters_callback(self._on_parameters)
-        self.Image = get_message("sensor_msgs/msg/Image")
-        self.Audio = get_message("playmates_msgs/msg/AudioChunk")
-        self.Clock = get_message("rosgraph_msgs/msg/Clock")
-        self.String = get_message("std_msgs/msg/String")
-        self.clock_pub = self.create_publisher(self.Clock, "/clock", CLOCK_QOS)
+        self.clock_pub = self.create_publisher(Clock, "/clock", CLOCK_QOS)
         # With a render worker, the worker process publishes the images (playmates_sim.render_worker).
         self.image_pubs = {} if sim.render_worker is not None else {
-            r: self.create_publisher(self.Image, f"/{r}/camera/image_raw", SENSOR) for r in sim.cameras}
-        self.audio_pubs = {r: self.create_publisher(self.Audio, f"/{r}/audio", AUDIO) for r in sim.microphones}
-        self.objects_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthObjects"), gt.OBJECTS_TOPIC, LATCHED)
-        self.outcomes_pub = self.create_publisher(get_message("playmates_msgs/msg/GroundTruthOutcome"), gt.OUTCOMES_TOPIC, OUTCOMES_QOS)
-        self.faults_pub = self.create_publisher(self.String, gt.FAULTS_TOPIC, OUTCOMES_QOS)
-        self.pose_pubs = {r: self.create_publisher(get_message("geometry_msgs/msg/PoseStamped"), gt.pose_topic(r), SENSOR)
+            r: self.create_publisher(Image, f"/{r}/camera/image_raw", SENSOR) for r in sim.cameras}
+        self.audio_pubs = {r: self.create_publisher(AudioChunk, f"/{r}/audio", AUDIO) for r in sim.microphones}
+        self.objects_pub = self.create_publisher(GroundTruthObjects, gt.OBJECTS_TOPIC, LATCHED)
+        self.outcomes_pub = self.create_publisher(GroundTruthOutcome, gt.OUTCOMES_TOPIC, OUTCOMES_QOS)
+        self.faults_pub = self.create_publisher(String, gt.FAULTS_TOPIC, OUTCOMES_QOS)
+        self.pose_pubs = {r: self.create_publisher(PoseStamped, gt.pose_topic(r), SENSOR)
                           for r in sim.world.robots}
         self._faults_seen = 0
         self._next_pose_ns = 0
-        self.objects_pub.publish(gt.objects_message(get_message, sim.setting, 0))
+        self.objects_pub.publish(gt.objects_message(sim.setting, 0))
 
     def _on_parameters(self, params):
         for p in params:
@@ -90,11 +97,11 @@ class SimBridgeNode(Node):
     def publish_step(self, out: StepOutput) -> None:
         now_ns = self.sim.clock.now_ns
         if out.clock:
-            msg = self.Clock()
+            msg = Clock()
             gt.stamp(msg.clock, now_ns)
             self.clock_pub.publish(msg)
         for robot, frame in out.frames:
-            msg = self.Image()
+            msg = Image()
             gt.stamp(msg.header.stamp, frame.stamp_ns)
             msg.header.frame_id = f"{robot}_camera"
             h, w = frame.image.shape[:2]
@@ -102,34 +109,30 @@ class SimBridgeNode(Node):
             msg.encoding = "bgr8"
             msg.is_bigendian = 0
             msg.step = w * 3
-            msg.data = frame.image.tobytes()
+            msg.data = array.array("B", frame.image.tobytes())
             self.image_pubs[robot].publish(msg)
         for robot, chunk in out.chunks:
-            msg = self.Audio()
+            msg = AudioChunk()
             gt.stamp(msg.header.stamp, chunk.stamp_ns)
             msg.header.frame_id = f"{robot}_microphone"
             msg.sample_rate = chunk.sample_rate
             msg.channels = 1
-            msg.samples = chunk.samples
+            msg.samples = array.array("h", np.asarray(chunk.samples, np.int16).tobytes())
             self.audio_pubs[robot].publish(msg)
         for outcome in out.outcomes:
-            self.outcomes_pub.publish(gt.outcome_message(get_message, outcome))
+            self.outcomes_pub.publish(gt.outcome_message(outcome))
         events = self.sim.faults.events
         while self._faults_seen < len(events):
             t, what = events[self._faults_seen]
             self._faults_seen += 1
-            self.faults_pub.publish(self.String(data=f"{t:.3f} {what}"))
+            self.faults_pub.publish(String(data=f"{t:.3f} {what}"))
         if now_ns >= self._next_pose_ns:
             self._next_pose_ns = now_ns + POSE_PERIOD_NS
             for robot, slot in self.sim.world.robots.items():
-                self.pose_pubs[robot].publish(gt.pose_message(get_message, slot.body, now_ns))
+                self.pose_pubs[robot].publish(gt.pose_message(slot.body, now_ns))
 
 
-def _set_parameters_result(successful: bool, reason: str = ""):
-    try:
-        SetParametersResult = get_message("rcl_interfaces/msg/SetParametersResult")
-    except Exception:  # pragma: no cover - every backend has it
-        return successful
+def _set_parameters_result(successful: bool, reason: str = "") -> SetParametersResult:
     return SetParametersResult(successful=successful, reason=reason)
 
 
@@ -178,21 +181,22 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
                 )
                 meter.reset(sim.clock.now_ns)
                 report_at = time.perf_counter() + 10.0
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         stop.set()
         sim.close()
         if node is not None:
             node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
     return 0
 
 
 def _spin(node: Node, stop: threading.Event) -> None:
     try:
         rclpy.spin(node)
+    except ExternalShutdownException:
+        pass
     except Exception as exc:  # the executor stops at shutdown; anything else is worth a line
         if not stop.is_set():
             log.warning("sim: node spin ended: %s", exc)

@@ -12,6 +12,10 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from diagnostic_msgs.msg import KeyValue
+from geometry_msgs.msg import PoseStamped
+from playmates_msgs.msg import GroundTruthObject, GroundTruthObjects, GroundTruthOutcome
+
 from playmates_sim.settings import Setting
 from playmates_sim.world import Outcome
 
@@ -30,10 +34,8 @@ def stamp(msg_time: Any, ns: int) -> Any:
     return msg_time
 
 
-def objects_message(get_message, setting: Setting, now_ns: int) -> Any:
-    Objects = get_message("playmates_msgs/msg/GroundTruthObjects")
-    Obj = get_message("playmates_msgs/msg/GroundTruthObject")
-    msg = Objects()
+def objects_message(setting: Setting, now_ns: int) -> GroundTruthObjects:
+    msg = GroundTruthObjects()
     stamp(msg.header.stamp, now_ns)
     msg.header.frame_id = "world"
     msg.setting = setting.name
@@ -48,16 +50,14 @@ def objects_message(get_message, setting: Setting, now_ns: int) -> Any:
     )
     items = []
     for o in setting.layout.objects:
-        items.append(Obj(id=o.id, colour=o.colour, size=o.size, shape=o.shape, x=float(o.x), y=float(o.y),
+        items.append(GroundTruthObject(id=o.id, colour=o.colour, size=o.size, shape=o.shape, x=float(o.x), y=float(o.y),
                          diameter=float(o.diameter), sound_maker=setting.environment.is_sound_maker(o.id)))
     msg.objects = items
     return msg
 
 
-def outcome_message(get_message, outcome: Outcome) -> Any:
-    Msg = get_message("playmates_msgs/msg/GroundTruthOutcome")
-    KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
-    msg = Msg()
+def outcome_message(outcome: Outcome) -> GroundTruthOutcome:
+    msg = GroundTruthOutcome()
     stamp(msg.header.stamp, int(round(outcome.t * 1e9)))
     msg.header.frame_id = "world"
     msg.robot = outcome.robot
@@ -73,9 +73,8 @@ def outcome_message(get_message, outcome: Outcome) -> Any:
     return msg
 
 
-def pose_message(get_message, body: Any, now_ns: int) -> Any:
-    Msg = get_message("geometry_msgs/msg/PoseStamped")
-    msg = Msg()
+def pose_message(body: Any, now_ns: int) -> PoseStamped:
+    msg = PoseStamped()
     stamp(msg.header.stamp, now_ns)
     msg.header.frame_id = "world"
     msg.pose.position.x = float(body.pose.x)

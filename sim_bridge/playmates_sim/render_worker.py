@@ -40,14 +40,18 @@ class CameraSpec:
 
 
 def _serve(specs: list[CameraSpec], objects: tuple[WorldObject, ...], requests: mp.Queue, done, ready) -> None:
+    import array
+
+    import rclpy
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import Image
+
     from playmates.perception.camera import load_camera
-    from playmates_ros.ros import get_message, qos_profile_sensor_data, rclpy
     from playmates_sim.ground_truth import stamp
     from playmates_sim.render import Lighting
 
     rclpy.init(args=[])
     node = rclpy.create_node("sim_camera")
-    Image = get_message("sensor_msgs/msg/Image")
     cameras, pubs = {}, {}
     for spec in specs:
         model = load_camera()
@@ -74,7 +78,7 @@ def _serve(specs: list[CameraSpec], objects: tuple[WorldObject, ...], requests: 
                 msg.header.frame_id = f"{request.robot}_camera"
                 h, w = frame.image.shape[:2]
                 msg.height, msg.width, msg.encoding, msg.is_bigendian, msg.step = h, w, "bgr8", 0, w * 3
-                msg.data = frame.image.tobytes()
+                msg.data = array.array("B", frame.image.tobytes())
                 pubs[request.robot].publish(msg)
             finally:
                 with done.get_lock():
@@ -83,8 +87,7 @@ def _serve(specs: list[CameraSpec], objects: tuple[WorldObject, ...], requests: 
         pass
     finally:
         node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
 
 
 class RenderWorker:

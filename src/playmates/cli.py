@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
+from types import FrameType
 
 from playmates.errors import PlaymatesError
 
@@ -20,7 +22,8 @@ SUBCOMMANDS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("playmates.physical.cli", ("physical",)),
     ("playmates.launch.cli", ("launch",)),
     ("playmates.bag.cli", ("bag",)),
-    ("playmates.runtime.cli", ("topic", "node")),
+    ("playmates.tools.topic", ("topic",)),
+    ("playmates.tools.node", ("node",)),
     ("playmates_sim.cli", ("sim",)),
     ("playmates.perception.cli", ("perception",)),
     ("playmates.dynamixel.cli", ("dynamixel",)),
@@ -52,8 +55,25 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def stop_on_sigterm() -> None:
+    """Make SIGTERM (what a CI runner, ``timeout`` or systemd sends) stop this program as Ctrl-C does."""
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _interrupt)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the ``playmates`` command line; return the process exit status."""
+    """Run the ``playmates`` command line; return the process exit status.
+
+    Run as the program (no ``argv``), SIGTERM stops a command as Ctrl-C does: every command
+    cleans up, stops what it started and exits 130. A caller of ``main([...])`` keeps its own
+    signal handling.
+    """
+    if argv is None:
+        stop_on_sigterm()
     words = sys.argv[1:] if argv is None else argv
     parser = build_parser(words[0] if words else None)
     args = parser.parse_args(words)

@@ -22,11 +22,24 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import rclpy
+from playmates_msgs.msg import (
+    BehaviourState,
+    Decision,
+    GroundTruthOutcome,
+    Interaction,
+    ModelState,
+    Saliencies,
+)
+from playmates_ros import qos
+from playmates_ros.records import record_from_msg
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from std_msgs.msg import Empty
+
 from playmates.errors import PlaymatesError
 from playmates.launch.dds import local_environment
-
-#: Where the launcher keeps its loopback-only Cyclone DDS configuration.
-LOCAL_DDS = Path(__file__).resolve().parent / "launch" / "cyclonedds-local.xml"
 
 
 class SessionError(PlaymatesError):
@@ -104,15 +117,6 @@ RECORD_TOPICS = (
 )
 
 
-def _record(msg: Any) -> dict[str, Any]:
-    return {
-        "robot": msg.robot, "sequence": int(msg.sequence), "object_id": msg.object_id,
-        "action_type": msg.action_type,
-        "parameters": {kv.key: kv.value for kv in msg.parameters},
-        "sound": bool(msg.sound), "strategy": msg.strategy, "demonstration": msg.demonstration,
-    }
-
-
 def action_text(record: dict[str, Any]) -> str:
     """``poke speed=fast distance=close`` of a record (distance last, as everywhere)."""
     params = sorted(record["parameters"].items(), key=lambda kv: (kv[0] == "distance", kv[0]))
@@ -120,34 +124,15 @@ def action_text(record: dict[str, Any]) -> str:
 
 
 class _Observer:
-    """A runtime node in this process that listens to both robots."""
+    """An rclpy node in this process, in a context of its own, that listens to both robots."""
 
     def __init__(self, config: SessionConfig, on_event: Event) -> None:
-        from playmates_ros.ros import (
-            BACKEND,
-            DurabilityPolicy,
-            Node,
-            QoSProfile,
-            ReliabilityPolicy,
-            SingleThreadedExecutor,
-            get_message,
-            rclpy,
-        )
-
         self.config, self.on_event = config, on_event
-        if BACKEND == "rclpy":
-            self.context = rclpy.Context()
-            rclpy.init(args=[], context=self.context, domain_id=config.domain_id)
-        else:
-            from playmates.runtime.context import Context
-
-            self.context = Context()
-            self.context.init([], domain_id=config.domain_id)
+        self.context = Context()
+        rclpy.init(args=[], context=self.context, domain_id=config.domain_id)
         self.node = Node("session_observer", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        latched = lambda depth: QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE,  # noqa: E731
-                                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
         learner, partner = f"/{config.learner}", f"/{config.partner}"
         self.interactions: dict[int, dict[str, Any]] = {}
         self.demonstrations: dict[int, dict[str, Any]] = {}
@@ -159,33 +144,25 @@ class _Observer:
         self.decision: dict[str, Any] = {}
         self.saliencies: list[dict[str, Any]] = []
         self.outcomes: list[dict[str, Any]] = []
-        msg = get_message
-        self.node.create_subscription(msg("playmates_msgs/msg/Interaction"), f"{learner}/interactions",
-                                      self._on_own, latched(100))
-        self.node.create_subscription(msg("playmates_msgs/msg/Interaction"), f"{partner}/interactions",
-                                      self._on_demo, latched(100))
+        sub = self.node.create_subscription
+        sub(Interaction, f"{learner}/interactions", self._on_own, qos.RECORDS)
+        sub(Interaction, f"{partner}/interactions", self._on_demo, qos.RECORDS)
         for robot in (learner, partner):
-            self.node.create_subscription(msg("playmates_msgs/msg/BehaviourState"), f"{robot}/behaviour/state",
-                                          self._on_state, latched(10))
-        self.node.create_subscription(msg("playmates_msgs/msg/ModelState"), f"{learner}/learner/model",
-                                      self._on_model, latched(1))
-        self.node.create_subscription(msg("playmates_msgs/msg/Decision"), f"{learner}/learner/decision",
-                                      self._on_decision, latched(1))
-        self.node.create_subscription(msg("playmates_msgs/msg/Saliencies"), f"{learner}/saliencies",
-                                      self._on_saliencies, latched(1))
-        self.node.create_subscription(msg("playmates_msgs/msg/GroundTruthOutcome"), "/sim/ground_truth/outcomes",
-                                      self._on_outcome, 100)
-        self.train = self.node.create_publisher(msg("std_msgs/msg/Empty"), f"{learner}/learner/train", 10)
-        self.Empty = msg("std_msgs/msg/Empty")
+            sub(BehaviourState, f"{robot}/behaviour/state", self._on_state, qos.STATE)
+        sub(ModelState, f"{learner}/learner/model", self._on_model, qos.MODEL)
+        sub(Decision, f"{learner}/learner/decision", self._on_decision, qos.MODEL)
+        sub(Saliencies, f"{learner}/saliencies", self._on_saliencies, qos.MODEL)
+        sub(GroundTruthOutcome, "/sim/ground_truth/outcomes", self._on_outcome, qos.latched(100))
+        self.train = self.node.create_publisher(Empty, f"{learner}/learner/train", qos.reliable(10))
 
     def _on_own(self, m: Any) -> None:
         if int(m.sequence) not in self.interactions:
-            self.interactions[int(m.sequence)] = r = _record(m)
+            self.interactions[int(m.sequence)] = r = record_from_msg(m)
             self.on_event("interaction", r)
 
     def _on_demo(self, m: Any) -> None:
         if int(m.sequence) not in self.demonstrations:
-            self.demonstrations[int(m.sequence)] = r = _record(m)
+            self.demonstrations[int(m.sequence)] = r = record_from_msg(m)
             self.on_event("demonstration", r)
 
     def _on_state(self, m: Any) -> None:
@@ -232,8 +209,8 @@ class _Observer:
     def close(self) -> None:
         if self.context.ok():
             self.node.destroy_node()
-            self.executor.shutdown()
-            self.context.try_shutdown() if hasattr(self.context, "try_shutdown") else self.context.shutdown()
+        self.executor.shutdown(timeout_sec=1.0)
+        self.context.try_shutdown()
 
 
 def _stop(proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
@@ -257,7 +234,6 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
     log_path = Path(config.log_path or Path(config.state_dir) / "launch.log")
     log_path.parent.mkdir(parents=True, exist_ok=True)
     # This process must speak the same DDS as the graph: loopback only, same domain.
-    os.environ["CYCLONEDDS_URI"] = LOCAL_DDS.as_uri()
     os.environ.update(local_environment(config.domain_id))
     argv = [sys.executable, "-m", "playmates.cli", "launch", "sim", "--local",
             "--domain-id", str(config.domain_id), *config.graph_arguments()]
@@ -294,7 +270,7 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
                     break
                 if trained_for != count:
                     # The budget need not be a multiple of the batch: ask for the final training.
-                    observer.train.publish(observer.Empty())
+                    observer.train.publish(Empty())
                     trained_for = count
     finally:
         _stop(proc)

@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
-from rosbags.interfaces import QosDurability, QosReliability
+from rosbags.interfaces import QosDurability, QosHistory, QosReliability
 
 from support.processes import start_module, wait_until
 
@@ -117,9 +117,12 @@ def test_the_bag_holds_every_message_with_types_definitions_hashes_and_qos(bag):
         text = next(reader.messages(connections=[conns["/src/chatter"]]))
         assert reader.deserialize(text[2], "std_msgs/msg/String").data == "chatter 0 "
         qos = {t: conns[t].ext.offered_qos_profiles[0] for t in TOPICS}
-    assert qos["/src/state"].durability == QosDurability.TRANSIENT_LOCAL and qos["/src/state"].depth == 1
+    # As rosbag2 records them: what the publishers announce over DDS, which carries no history
+    # depth (rclpy reports history UNKNOWN, depth 0).
+    assert qos["/src/state"].durability == QosDurability.TRANSIENT_LOCAL
     assert qos["/src/chatter"].reliability == QosReliability.RELIABLE
-    assert qos["/src/blobs"].reliability == QosReliability.BEST_EFFORT and qos["/src/blobs"].depth == 5
+    assert qos["/src/blobs"].reliability == QosReliability.BEST_EFFORT
+    assert {q.history for q in qos.values()} == {QosHistory.UNKNOWN} and {q.depth for q in qos.values()} == {0}
 
     # The mcap package reads it too, with the custom schema embedded as ros2msg.
     with open(next(bag.glob("*.mcap")), "rb") as f:
@@ -171,7 +174,7 @@ def test_loop_and_clock(bag):
         for s in (chatter, clock):
             s.wait_for_line("listening", timeout=15)
         player = start_module("playmates.bag", "play", str(bag), "--topics", "/src/chatter", "--loop", "--clock", "20",
-                                 "--rate", "4", "--delay", "1.0", env=ENV)  # fmt: skip
+                                 "--rate", "4", "--delay", "2.5", env=ENV)  # fmt: skip
         try:
             wait_until(lambda: len(received(chatter)) >= 2 * len(recorded) + 1, timeout=15, what="a second loop")
             player.proc.send_signal(signal.SIGINT)

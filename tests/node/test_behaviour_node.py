@@ -15,11 +15,12 @@ import time
 
 from support.processes import start_node
 
-from playmates.runtime.context import Context
-from playmates.runtime.executors import SingleThreadedExecutor
-from playmates.runtime.messages import get_message
-from playmates.runtime.node import Node
-from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from playmates.tools.interfaces import get_message
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.places import load_playground
 from playmates.perception.camera import load_camera
@@ -38,7 +39,7 @@ class ScriptedRobot:
     def __init__(self, robot: str = "jimmy") -> None:
         self.robot = robot
         self.context = Context()
-        self.context.init([])
+        rclpy.init(args=[], context=self.context)
         self.node = Node("scripted_robot", namespace=f"/{robot}", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -135,7 +136,8 @@ class ScriptedRobot:
 
     def close(self) -> None:
         self.node.destroy_node()
-        self.context.shutdown()
+        self.executor.shutdown(timeout_sec=1.0)
+        self.context.try_shutdown()
 
 
 def test_one_learner_interaction_over_dds_then_acknowledged_then_resumed_after_a_kill(tmp_path):

@@ -1,9 +1,9 @@
 """colcon builds the node package into an install space, and a node runs from it over DDS.
 
 This is what a robot does (``colcon build`` then ``ros2 run playmates_ros <node>``), with
-colcon from PyPI (colcon-core, colcon-ros, colcon-python-setup-py) and the pure-pip runtime in
-place of rclpy. playmates_msgs is an ament_cmake/rosidl package and needs a ROS 2 installation
-to build, so only the ament_python package is built here (docs/packaging.md).
+colcon and rclpy from PyPI. playmates_msgs (ament_cmake/rosidl) is already built into the
+environment by scripts/bootstrap.sh the same way (scripts/build_interfaces.py), so only the
+ament_python package is built here (docs/packaging.md).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ PY = f"python{sys.version_info.major}.{sys.version_info.minor}"
 
 
 def records_qos():
-    from playmates_ros.ros import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     return QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -114,7 +114,7 @@ def test_every_node_is_an_executable_where_ros2_run_looks(workspace):
 def test_the_sourced_environment_imports_the_installed_package(workspace):
     done = subprocess.run(
         sourced(workspace, sys.executable, "-c",
-                "import os, playmates_ros.ros as r; print(r.__file__); print(os.environ['AMENT_PREFIX_PATH'])"),
+                "import os, playmates_ros.spin as r; print(r.__file__); print(os.environ['AMENT_PREFIX_PATH'])"),
         capture_output=True, text=True, timeout=60,
     )
     assert done.returncode == 0, done.stderr
@@ -126,7 +126,7 @@ def test_the_sourced_environment_imports_the_installed_package(workspace):
 def test_an_installed_node_runs_and_relays_a_partner_record(workspace):
     # partner_relay, started from the install space as `ros2 run` would, relays one of Jenny's
     # interaction records onto Jimmy's partner/observation and stops cleanly on Ctrl-C.
-    from playmates_ros.ros import get_message
+    from playmates.tools.interfaces import get_message
 
     Interaction = get_message("playmates_msgs/msg/Interaction")
     KeyValue = get_message("diagnostic_msgs/msg/KeyValue")

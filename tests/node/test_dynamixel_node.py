@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
-from playmates_ros.ros import QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data
+from playmates.tools.interfaces import get_message
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates_sim.servos import VirtualBus
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)

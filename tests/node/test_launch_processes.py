@@ -135,8 +135,9 @@ def test_output_is_prefixed_arguments_reach_the_node_and_ctrl_c_stops_all(tmp_pa
     ]  # fmt: skip
     launcher.wait_for(r"^\[jimmy/x\] ENV PM_EXTRA=jimmy-extra$")
     launcher.wait_for(r"^\[jimmy/x\] ENV ROS_DOMAIN_ID=77$")
-    uri = launcher.wait_for(r"^\[jimmy/x\] ENV CYCLONEDDS_URI=(.*)$")[0].group(1)
-    assert uri.startswith("file://") and uri.endswith("cyclonedds-local.xml")
+    launcher.wait_for(r"^\[jimmy/x\] ENV ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST$")
+    profile = launcher.wait_for(r"^\[jimmy/x\] ENV FASTRTPS_DEFAULT_PROFILES_FILE=(.*)$")[0].group(1)
+    assert Path(profile).is_file() and profile.endswith("fastdds.xml")
     launcher.wait_for(r"^\[INFO\] \[a\]: process started with pid \[\d+\]$")
 
     launcher.proc.send_signal(signal.SIGINT)

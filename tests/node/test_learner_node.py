@@ -8,7 +8,8 @@ from support.processes import TopicListener, TopicPublisher, start_node, wait_un
 
 from playmates.domain import physical_domain, physical_environment
 from playmates_ros.records import msg_from_record
-from playmates_ros.ros import DurabilityPolicy, QoSProfile, ReliabilityPolicy, get_message
+from playmates.tools.interfaces import get_message
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 RECORDS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -12,7 +12,8 @@ from support.processes import TopicListener, TopicPublisher, start_node, wait_un
 
 from playmates.perception.camera import load_camera
 from playmates.perception.images import fill_image, image_to_bgr
-from playmates_ros.ros import QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data
+from playmates.tools.interfaces import get_message
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates_sim import audio_synth as synth
 from playmates_sim.render import CameraPose, Lighting, Renderer, SceneObject
 
@@ -171,7 +172,8 @@ def test_run_time_parameters_change_the_running_detectors():
     # The parameter callbacks, with the nodes in this process (set_parameters is what the
     # parameter services call on a robot).
     from playmates_ros.blob_detector import BlobDetectorNode
-    from playmates_ros.ros import Parameter, rclpy
+    import rclpy
+    from rclpy.parameter import Parameter
     from playmates_ros.sound_detector import SoundDetectorNode
 
     rclpy.init(args=[])

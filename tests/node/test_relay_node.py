@@ -7,7 +7,7 @@ import random
 from support.processes import TopicListener, TopicPublisher, start_node
 
 from playmates_ros.records import msg_from_record
-from playmates_ros.ros import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 RECORDS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

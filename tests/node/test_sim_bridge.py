@@ -8,7 +8,7 @@ from support.processes import TopicListener, start_playmates
 from playmates.perception.blobs import BlobDetector
 from playmates.perception.camera import load_camera
 from playmates.perception.templates import load_templates
-from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -66,7 +66,8 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
 
 
 def test_real_time_factor_and_lighting_are_parameters_changeable_while_running(tmp_path):
-    from playmates_ros.ros import Parameter, rclpy
+    import rclpy
+    from rclpy.parameter import Parameter
     from playmates_sim.bridge import SimBridgeNode
     from playmates_sim.simulation import Simulation, SimOptions
 

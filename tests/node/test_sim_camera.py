@@ -12,7 +12,7 @@ import time
 import pytest
 from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
 
-from playmates.runtime.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 NECKS = (0.15, 0.3, 0.45)
 PLAYGROUND = ["large-green", "large-pink", "small-green", "small-pink"]

@@ -1,6 +1,6 @@
 """Real processes and real topics for tests: start, watch, talk to, and stop nodes.
 
-Start a process (it inherits CYCLONEDDS_URI and ROS_DOMAIN_ID from tests/conftest.py)::
+Start a process (it inherits the local DDS settings and ROS_DOMAIN_ID from tests/conftest.py)::
 
     from support.processes import start_node, start_playmates, start_module, TopicListener
 
@@ -14,18 +14,17 @@ Start a process (it inherits CYCLONEDDS_URI and ROS_DOMAIN_ID from tests/conftes
     # leaving the block sends SIGINT, waits, then SIGKILLs; cam.returncode, cam.output
 
 - ``start_node(module, *ros_args)``: ``python -m playmates_ros.<module> --ros-args ...``
-- ``start_module(module, *args)``: ``python -m <module> ...`` (e.g. playmates.runtime.demo)
+- ``start_module(module, *args)``: ``python -m <module> ...``
 - ``start_playmates(*args)``: the ``playmates`` CLI
-- ``start_tool(*args)``: only the runtime's ``topic``/``node`` tools (quicker to start)
-- ``start_demo(which, *ros_args)``: the runtime's demo nodes (talker, listener, params, clock)
+- ``start_talker(*ros_args)``: tests/support/talker.py, a node that publishes any type
 - ``Process``: ``.lines`` (all output lines so far, stdout and stderr interleaved),
   ``.stdout_lines``, ``.stderr_lines``, ``.wait_for_line(pattern)``, ``.wait_exit(timeout)``,
   ``.stop()`` (SIGINT, then SIGKILL after ``timeout``; returns the exit code).
   A failing wait raises AssertionError with the process's output, so failures explain
   themselves.
-- ``TopicListener(topic, type, qos=10, raw=False)``: a runtime subscription in its own
+- ``TopicListener(topic, type, qos=10, raw=False)``: an rclpy subscription in its own
   context (own DDS participant), collecting messages in ``.messages``; ``wait_for(n)`` spins
-  until n arrived.
+  until n arrived. ``type`` is a message class or a ``pkg/msg/Name`` string.
 - ``TopicPublisher(topic, type, qos=10)``: publish into the graph; ``wait_for_subscribers(n)``.
 - ``wait_for_topic(name, type=None)`` / ``wait_for_node("/jimmy/camera")``: poll the graph
   (a short-lived private participant) until it shows the topic (with that type) or the node.
@@ -185,32 +184,28 @@ def start_playmates(*args: str, env: dict[str, str] | None = None, name: str | N
     return start_module("playmates.cli", *args, env=env, name=name or f"playmates {' '.join(args[:2])}")
 
 
-def start_tool(*args: str, env: dict[str, str] | None = None) -> Process:
-    """The runtime's topic/node tools alone (``python -m playmates.runtime.cli``): same behaviour as
-    ``playmates topic ...`` without importing every other subcommand (faster to start)."""
-    return start_module("playmates.runtime.cli", *args, env=env, name=f"tool {' '.join(args[:2])}")
-
-
-def start_demo(which: str, *ros_args: str, env: dict[str, str] | None = None) -> Process:
-    """The runtime's demo nodes: talker, listener, params, clock."""
+def start_talker(*ros_args: str, env: dict[str, str] | None = None) -> Process:
+    """tests/support/talker.py: publishes ``type`` messages from ``values`` at ``rate`` (its docstring)."""
     extra = ["--ros-args", *ros_args] if ros_args else []
-    return start_module("playmates.runtime.demo", which, *extra, env=env, name=f"demo {which}")
+    return Process([PYTHON, str(ROOT / "tests" / "support" / "talker.py"), *extra], env=env, name="talker")
 
 
 class _Endpoint:
-    """One private runtime context + node, for helpers living inside the test process."""
+    """One private rclpy context + node, for helpers living inside the test process."""
 
     _counter = 0
 
     def __init__(self) -> None:
-        from playmates.runtime.context import Context
-        from playmates.runtime.executors import SingleThreadedExecutor
-        from playmates.runtime.node import Node
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
 
         _Endpoint._counter += 1
         self.context = Context()
-        self.context.init([])
-        self.node = Node(f"pytest_probe_{os.getpid()}_{_Endpoint._counter}", context=self.context)
+        rclpy.init(args=[], context=self.context)
+        self.node = Node(f"pytest_probe_{os.getpid()}_{_Endpoint._counter}", context=self.context,
+                         start_parameter_services=False)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
 
@@ -222,7 +217,8 @@ class _Endpoint:
     def close(self) -> None:
         if self.context.ok():
             self.node.destroy_node()
-            self.context.shutdown()
+        self.executor.shutdown(timeout_sec=1.0)
+        self.context.try_shutdown()
 
     def __enter__(self) -> Any:
         return self
@@ -232,21 +228,27 @@ class _Endpoint:
 
 
 def _profile(qos: Any) -> Any:
-    from playmates.runtime.qos import QoSProfile
+    from rclpy.qos import QoSProfile
 
     return QoSProfile(depth=qos) if isinstance(qos, int) else qos
 
 
+def _message_class(type_name: Any) -> Any:
+    if isinstance(type_name, str):
+        from playmates.tools.interfaces import get_message
+
+        return get_message(type_name)
+    return type_name
+
+
 class TopicListener(_Endpoint):
-    """Collects the messages of one topic (through the runtime, in this test process)."""
+    """Collects the messages of one topic (through rclpy, in this test process)."""
 
-    def __init__(self, topic: str, type_name: str, qos: Any = 10, *, raw: bool = False) -> None:
+    def __init__(self, topic: str, type_name: Any, qos: Any = 10, *, raw: bool = False) -> None:
         super().__init__()
-        from playmates.runtime.messages import get_message
-
         self.messages: list[Any] = []
         self.stamps: list[float] = []
-        self.sub = self.node.create_subscription(get_message(type_name), topic, self._heard, _profile(qos), raw=raw)
+        self.sub = self.node.create_subscription(_message_class(type_name), topic, self._heard, _profile(qos), raw=raw)
 
     def _heard(self, msg: Any) -> None:
         self.messages.append(msg)
@@ -272,11 +274,9 @@ class TopicListener(_Endpoint):
 class TopicPublisher(_Endpoint):
     """Publishes into the graph from the test process."""
 
-    def __init__(self, topic: str, type_name: str, qos: Any = 10) -> None:
+    def __init__(self, topic: str, type_name: Any, qos: Any = 10) -> None:
         super().__init__()
-        from playmates.runtime.messages import get_message
-
-        self.type = get_message(type_name)
+        self.type = _message_class(type_name)
         self.pub = self.node.create_publisher(self.type, topic, _profile(qos))
 
     def wait_for_subscribers(self, n: int = 1, timeout: float = 15.0) -> None:
@@ -301,6 +301,5 @@ def wait_for_topic(name: str, type_name: str | None = None, timeout: float = 20.
 def wait_for_node(fully_qualified_name: str, timeout: float = 20.0) -> None:
     """Poll the graph (ros_discovery_info) until the node is listed."""
     with _Endpoint() as probe:
-        probe.context.graph.reader  # noqa: B018  (hear the announcements from now on)
         wait_until(lambda: fully_qualified_name in probe.node.get_fully_qualified_node_names(), timeout,
                    interval=0.05, what=f"node {fully_qualified_name}")

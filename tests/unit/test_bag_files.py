@@ -14,8 +14,10 @@ from playmates.bag import BagError, BagReader
 from playmates.bag.info import format_info, reindex
 from playmates.bag.player import Player, parse_remaps
 from playmates.bag.qos import playback_profile, subscription_profile
-from playmates.runtime import messages
-from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from playmates.bag.types import message_definition, type_hash
+from playmates.tools.interfaces import get_message
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 
 START = 1_700_000_000_000_000_000
 _T0 = QosTime(0, 0)
@@ -32,8 +34,8 @@ def qos(reliable: bool = True, transient: bool = False, depth: int = 10) -> Qos:
 
 def make_bag(path: Path, n: int = 400, chunk_every: int = 50) -> list[tuple[str, int, bytes]]:
     """A bag with a standard and a custom topic; a chunk is closed every ``chunk_every`` messages."""
-    String = messages.get_message("std_msgs/msg/String")
-    Blob = messages.get_message("playmates_msgs/msg/Blob")
+    String = get_message("std_msgs/msg/String")
+    Blob = get_message("playmates_msgs/msg/Blob")
     writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     conns = {}
@@ -42,15 +44,15 @@ def make_bag(path: Path, n: int = 400, chunk_every: int = 50) -> list[tuple[str,
         ("/jimmy/blob", "playmates_msgs/msg/Blob", [qos(reliable=False, depth=5)]),
     ):
         conns[topic] = writer.add_connection(
-            topic, typename, msgdef=messages.message_definition(typename), rihs01=messages.type_hash(typename),
+            topic, typename, msgdef=message_definition(typename), rihs01=type_hash(typename),
             offered_qos_profiles=offers,
         )  # fmt: skip
     written = []
     for i in range(n):
         if i % 2:
-            topic, data = "/jimmy/blob", bytes(messages.serialize(Blob(colour="green", area=i, distance=0.1)))
+            topic, data = "/jimmy/blob", bytes(serialize_message(Blob(colour="green", area=i, distance=0.1)))
         else:
-            topic, data = "/chatter", bytes(messages.serialize(String(data=f"message {i} " + "pad" * 50)))
+            topic, data = "/chatter", bytes(serialize_message(String(data=f"message {i} " + "pad" * 50)))
         stamp = START + i * 10_000_000
         writer.write(conns[topic], stamp, data)
         written.append((topic, stamp, data))
@@ -75,7 +77,7 @@ def test_an_intact_bag_reads_back_every_message_in_order(bag):
         assert {t.name: t.count for t in info.topics} == {"/chatter": 200, "/jimmy/blob": 200}
         blob = info.topic("/jimmy/blob")
         assert blob.type == "playmates_msgs/msg/Blob" and "float32 distance" in blob.msgdef
-        assert blob.type_hash == messages.type_hash("playmates_msgs/msg/Blob")
+        assert blob.type_hash == type_hash("playmates_msgs/msg/Blob")
         assert blob.offered_qos_profiles[0].reliability == QosReliability.BEST_EFFORT
         assert list(reader.messages()) == written
         assert list(reader.messages({"/chatter"}, start_ns=START + 100 * 10_000_000)) == [

@@ -59,7 +59,7 @@ ROSDEP_KEYS = {
 #: ROS 2 Python packages whose rosdep key is their own name.
 ROS_PYTHON = {
     "rclpy",
-    "rosidl_runtime_py",
+    "rosidl_parser",
     "launch",
     "launch_ros",
     "launch_xml",
@@ -71,15 +71,11 @@ ROS_PYTHON = {
 }
 
 #: Third-party modules with no rosdep key: docker/Dockerfile installs them with pip.
-PIP_ONLY = {"cyclonedds", "mcap"}
+PIP_ONLY = {"mcap"}
 
 #: The core library and the simulated hardware: installed with pip from the repository root
 #: (docker/Dockerfile, docs/packaging.md), so no rosdep key and no exec_depend.
 CORE = {"playmates", "playmates_sim"}
-
-#: ros.py imports the pure-pip runtime only where rclpy does not import; on ROS 2 it is never
-#: loaded, so its imports (cyclonedds) are not the ROS package's dependencies.
-NOT_ON_ROS = {("playmates_ros.ros", "playmates.runtime")}
 
 INTERFACE_NAME = re.compile(r"^([a-z][a-z0-9_]*)/(msg|srv|action)/[A-Z][A-Za-z0-9]*$")
 
@@ -250,12 +246,19 @@ def imports_of(path: Path) -> set[str]:
 
 
 def interface_names_in(path: Path) -> set[str]:
-    """Interface types named by string, e.g. get_message("sensor_msgs/msg/Image")."""
+    """Interface types a module uses: imported (``from sensor_msgs.msg import Image``) or named
+    by string (``get_message("sensor_msgs/msg/Image")``)."""
     tree = ast.parse(path.read_text(), str(path))
-    return {
+    names = {
         n.value for n in ast.walk(tree)
         if isinstance(n, ast.Constant) and isinstance(n.value, str) and INTERFACE_NAME.match(n.value)
     }
+    for n in ast.walk(tree):
+        if isinstance(n, ast.ImportFrom) and n.module and n.level == 0:
+            pkg, _, kind = n.module.partition(".")
+            if kind in ("msg", "srv", "action"):
+                names |= {f"{pkg}/{kind}/{alias.name}" for alias in n.names}
+    return names
 
 
 def closure(start: list[Path]) -> tuple[dict[str, set[str]], set[str]]:
@@ -274,8 +277,6 @@ def closure(start: list[Path]) -> tuple[dict[str, set[str]], set[str]]:
         if path.is_relative_to(NODE_DIR) or path.is_relative_to(LAUNCH_DIR):
             interfaces |= {name.split("/")[0] for name in interface_names_in(path)}
         for name in imports_of(path):
-            if any(me == a and name.startswith(b) for a, b in NOT_ON_ROS):
-                continue
             top = name.split(".")[0]
             if top in sys.stdlib_module_names:
                 continue
@@ -344,7 +345,7 @@ def test_every_message_package_named_by_the_nodes_is_an_exec_depend():
     assert "playmates_msgs" in declared
     missing = sorted(interfaces - declared)
     assert not missing, (
-        f"the nodes use interfaces of {missing} (get_message strings) but "
+        f"the nodes use interfaces of {missing} (imports or get_message strings) but "
         f"ros_ws/src/playmates_ros/package.xml does not <exec_depend> on them")
 
 
@@ -357,8 +358,8 @@ def interface_names(paths: list[Path]) -> dict[str, set[str]]:
 
 
 def test_every_playmates_msgs_type_named_anywhere_is_generated_from_msg_defs():
-    # On ROS 2, get_message("playmates_msgs/msg/X") finds only what rosidl generated from
-    # msg_defs/; a name without its .msg file fails there even if nothing else notices.
+    # playmates_msgs.msg holds only what rosidl generated from msg_defs/; a name without its
+    # .msg file fails at import (or in get_message) even if nothing else notices.
     sources = [*NODE_DIR.glob("*.py"), *(ROOT / "sim_bridge").rglob("*.py"), *(ROOT / "src").rglob("*.py")]
     missing = {name: sorted(where) for name, where in interface_names(sources).items()
                if name.startswith("playmates_msgs/msg/")
@@ -375,13 +376,13 @@ def test_the_simulated_hardware_finds_its_message_packages_in_the_image():
     assert named <= available, f"sim_bridge uses {sorted(named - available)}: add them to playmates_ros/package.xml"
 
 
-def test_the_import_scan_sees_the_backend_imports_of_ros_py():
-    # The scan must see imports inside if/try blocks: ros.py imports rclpy in a try.
-    found = imports_of(NODE_DIR / "ros.py")
-    assert {"rclpy", "rclpy.node", "rosidl_runtime_py.utilities"} <= found
-    third_party, _ = closure([NODE_DIR / "ros.py"])
-    assert "cyclonedds" not in third_party, "the pure-pip runtime is not a dependency on ROS 2"
-    assert {"rclpy", "rosidl_runtime_py"} <= set(third_party)
+def test_the_import_scan_sees_the_message_imports_of_the_nodes():
+    # The nodes import their messages as modules; the scan must see them, or the checks above pass vacuously.
+    found = interface_names_in(NODE_DIR / "behaviour.py")
+    assert {"playmates_msgs/msg/Interaction", "geometry_msgs/msg/Twist", "nav_msgs/msg/Odometry"} <= found
+    third_party, interfaces = closure([NODE_DIR / "behaviour.py"])
+    assert {"rclpy", "nav_msgs", "playmates_msgs"} <= set(third_party)
+    assert "cyclonedds" not in third_party
 
 
 # --- launch files -------------------------------------------------------------------------

@@ -40,7 +40,8 @@ IMAGE_SOURCES = {
     "matplotlib": ("apt", "python3-matplotlib"),
     "pyyaml": ("rosdep", "python3-yaml"),
     "tqdm": ("apt", "python3-tqdm"),
-    "cyclonedds": ("none", "the pure-pip runtime's DDS binding; rclpy replaces it in the image"),
+    "ros-jazzy-rclpy": ("none", "the pip wheels of rclpy; ROS's own rclpy from apt is in the image"),
+    "ros-jazzy-common-interfaces": ("none", "the pip wheels of the interfaces; rosdep installs them from apt"),
     "rosbags": ("rosdep", "python3-rosbags-pip"),
     "mcap": ("pip", "mcap"),
     "opencv-python-headless": ("rosdep", "python3-opencv"),
@@ -131,20 +132,22 @@ def test_entrypoint_passes_shellcheck_and_bash_parses_it():
 # --- the Dockerfile --------------------------------------------------------------------------
 
 
-def test_image_is_ros_jazzy_with_cyclone_dds():
+def test_image_is_ros_jazzy_with_its_default_middleware_and_the_image_profile():
     froms = [c.value[0] for c in instructions() if c.cmd == "FROM"]
     assert froms == ["ros:jazzy"]
     env = {}
     for c in instructions():
         if c.cmd == "ENV":
             env.update(zip(c.value[::2], c.value[1::2]))
-    # The pure-pip runtime speaks Cyclone DDS: ROS must use the same middleware to match it.
-    assert env["RMW_IMPLEMENTATION"] == "rmw_cyclonedds_cpp"
-    assert env["PLAYMATES_BACKEND"] == "rclpy"
+    # Jazzy's default middleware, as on the pip machines: no RMW_IMPLEMENTATION, no Cyclone.
+    assert "RMW_IMPLEMENTATION" not in env
+    profile = env["FASTRTPS_DEFAULT_PROFILES_FILE"]
+    assert profile == "/opt/playmates/src/playmates/launch/fastdds.xml"
+    assert (ROOT / profile.removeprefix("/opt/playmates/")).is_file(), "the profile the image names is in the repository"
     # hw/ and the graphs are found through PLAYMATES_ROOT (the core is not an editable install).
     assert env["PLAYMATES_ROOT"] == "/opt/playmates"
     assert env.get("PIP_BREAK_SYSTEM_PACKAGES") == "1", "rosdep's -pip keys need it on Ubuntu 24.04 (PEP 668)"
-    assert any("ros-jazzy-rmw-cyclonedds-cpp" in r for r in runs())
+    assert not any("cyclonedds" in r for r in runs())
 
 
 def test_every_apt_layer_cleans_its_lists():
@@ -271,7 +274,7 @@ def test_compose_runs_jimmy_jenny_and_the_simulated_hardware():
         assert (ROOT / build["dockerfile"]).resolve() == DOCKERFILE
         assert service["image"] == "playmates:jazzy"
         assert service["command"][0] in entrypoint_modes(), f"{name}: the entry point has no mode {service['command'][0]}"
-        assert service["environment"]["RMW_IMPLEMENTATION"] == "rmw_cyclonedds_cpp"
+        assert "RMW_IMPLEMENTATION" not in service["environment"], f"{name}: Jazzy's default middleware, as everywhere"
     for robot in ("jimmy", "jenny"):
         service = services[robot]
         assert service["command"] == ["sim-robot"]
@@ -495,7 +498,8 @@ def test_dynamixel_node_drives_the_simulated_robot_through_the_bridge(tmp_path):
     # action) must both cross.
     from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
 
-    from playmates_ros.ros import QoSProfile, ReliabilityPolicy, get_message, qos_profile_sensor_data
+    from playmates.tools.interfaces import get_message
+    from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
     assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
     port = free_port()
@@ -545,7 +549,7 @@ def test_a_robot_container_graph_explores_the_simulated_world_through_the_bridge
     # camera and drives on the bridged servos.
     from support.processes import TopicListener, start_playmates, wait_until
 
-    from playmates_ros.ros import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
     port = free_port()

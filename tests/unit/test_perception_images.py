@@ -8,7 +8,7 @@ import pytest
 from playmates.perception import PerceptionError
 from playmates.perception.devices import Backoff, parse_device
 from playmates.perception.images import fill_image, image_to_bgr
-from playmates_ros.ros import get_message
+from playmates.tools.interfaces import get_message
 
 Image = get_message("sensor_msgs/msg/Image")
 

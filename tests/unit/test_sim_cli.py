@@ -8,7 +8,7 @@ import time
 import pytest
 
 from playmates.cli import build_parser, main
-from playmates.runtime.messages import get_message
+from playmates.tools.interfaces import get_message
 from playmates_sim import SimError
 from playmates_sim.clock import SimClock
 from playmates_sim.cli import options_from_args
@@ -79,11 +79,11 @@ def test_sim_clock_steps_and_paces():
 
 def test_ground_truth_messages():
     setting = load_setting("act50-obj25")
-    table = objects_message(get_message, setting, 0)
+    table = objects_message(setting, 0)
     assert [o.id for o in table.objects if o.sound_maker] == ["small-green"]
     assert table.sounding_actions == "action_type=poke"
     o = Outcome(1.5, "jimmy", "small-green", "poke", {"distance": "close", "speed": "fast"}, 0.1, 6.0, True, True, 0.8, 0.36)
-    msg = outcome_message(get_message, o)
+    msg = outcome_message(o)
     assert msg.action == "poke speed=fast distance=close"
     assert {(kv.key, kv.value) for kv in msg.parameters} == {("distance", "close"), ("speed", "fast")}
     assert msg.measured_speed == pytest.approx(6.0) and math.isnan(msg.measured_width)

@@ -15,17 +15,15 @@
   <!-- Every import of the node package maps to one of these keys:
        tests/unit/test_packaging.py checks it. -->
 
-  <!-- ROS 2 client library, parameter descriptors, message lookup by name, launch -->
+  <!-- ROS 2 client library, parameter descriptors, launch. The middleware is Jazzy's default
+       (rmw_fastrtps_cpp), which every ROS 2 installation has. -->
   <exec_depend>rclpy</exec_depend>
-  <exec_depend>rosidl_runtime_py</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
-  <!-- Cyclone DDS: the middleware the pure-pip runtime speaks, so both see each other -->
-  <exec_depend>rmw_cyclonedds_cpp</exec_depend>
 
-  <!-- Messages (used through get_message("pkg/msg/Name")) -->
+  <!-- Messages (imported as pkg.msg modules) -->
   <exec_depend>playmates_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

@@ -7,10 +7,12 @@ as a dedicated entry point would.
 import sys
 
 from playmates.cli import main as cli_main
+from playmates.cli import stop_on_sigterm
 
 
 def main(argv: list[str] | None = None) -> int:
     """Same as ``playmates bag ...``."""
+    stop_on_sigterm()
     return cli_main(["bag", *(sys.argv[1:] if argv is None else argv)])
 
 

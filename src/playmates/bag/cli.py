@@ -1,4 +1,4 @@
-"""``playmates bag record|play|info|reindex``: rosbag2 (MCAP) bags without ROS 2."""
+"""``playmates bag record|play|info|reindex``: rosbag2 (MCAP) bags, recorded and played over rclpy."""
 
 from __future__ import annotations
 
@@ -44,8 +44,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "bag",
         help="record, play and inspect rosbag2 (MCAP) bags",
-        description="Record, play and inspect rosbag2 bags with MCAP storage, like ros2 bag, over the "
-        "Cyclone DDS runtime. The bags open with ros2 bag, rosbags and any MCAP reader.",
+        description="Record, play and inspect rosbag2 bags with MCAP storage, like ros2 bag, over rclpy "
+        "(rosbags writes and reads the files). The bags open with ros2 bag, rosbags and any MCAP reader.",
     )
     sub = parser.add_subparsers(dest="bag_command", metavar="SUBCOMMAND")
     parser.set_defaults(func=lambda _args: (parser.print_help(), 2)[1])
@@ -129,19 +129,22 @@ def _on_signals(stop: Callable[[], None]) -> Iterator[None]:
 
 
 @contextmanager
-def _runtime_node(name: str) -> Iterator[Any]:
-    from playmates import runtime as rclpy
-    from playmates.runtime.node import Node
+def _bag_node(name: str) -> Iterator[Any]:
+    """A node in a context of its own (signals stay with _on_signals, so the bag is finished)."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.node import Node
 
-    rclpy.init(args=[sys.argv[0] if sys.argv else "playmates"])
+    context = Context()
+    rclpy.init(args=[], context=context)
     node = None
     try:
-        node = Node(name)
+        node = Node(name, context=context)
         yield node
     finally:
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        context.try_shutdown()
 
 
 def _progress(desc: str, total: int | None = None):
@@ -152,7 +155,8 @@ def _progress(desc: str, total: int | None = None):
 
 def record_main(args: argparse.Namespace) -> int:
     """Run ``playmates bag record``."""
-    from playmates import runtime as rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
     from playmates.bag.recorder import Recorder
 
     _logging()
@@ -160,7 +164,9 @@ def record_main(args: argparse.Namespace) -> int:
         raise BagError("give either -a or TOPIC names, not both")
     output = args.output or time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
     stop = threading.Event()
-    with _on_signals(stop.set), _runtime_node(args.node_name) as node:
+    with _on_signals(stop.set), _bag_node(args.node_name) as node:
+        executor = SingleThreadedExecutor(context=node.context)
+        executor.add_node(node)
         bar = _progress("recorded")
         recorder = Recorder(
             node, output, args.topics, all_topics=args.all, exclude=args.exclude,
@@ -177,11 +183,12 @@ def record_main(args: argparse.Namespace) -> int:
                     next_poll = now + args.polling_interval / 1000.0
                 if args.duration is not None and now - started >= args.duration:
                     break
-                rclpy.spin_once(node, timeout_sec=0.02)
+                executor.spin_once(timeout_sec=0.02)
                 recorder.flush()
         finally:
             bar.close()
             recorder.close()
+            executor.shutdown(timeout_sec=1.0)
     for topic in recorder.missing():
         log.warning("no publisher of %s was seen; it is not in the bag", topic)
     for rec in recorder.recorded.values():
@@ -199,7 +206,7 @@ def play_main(args: argparse.Namespace) -> int:
     with BagReader(args.bag) as bag:
         for warning in bag.info.warnings:
             log.warning("%s", warning)
-        with _runtime_node(args.node_name) as node:
+        with _bag_node(args.node_name) as node:
             player = Player(
                 node, bag, rate=args.rate, topics=args.topics, remaps=remaps, loop=args.loop,
                 clock_hz=args.clock, start_offset=args.start_offset,

@@ -64,9 +64,9 @@ def _type_hash(topic: TopicRecord) -> str:
     if topic.type_hash:
         return topic.type_hash
     try:
-        from playmates.runtime import messages
+        from playmates.bag.types import type_hash
 
-        return messages.type_hash(topic.type)
+        return type_hash(topic.type)
     except Exception:  # noqa: BLE001 - an unknown type: derive it from the stored definition
         from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 

@@ -15,10 +15,17 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from builtin_interfaces.msg import Time
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
 from playmates.bag.errors import BagError
 from playmates.bag.qos import describe, playback_profile
 from playmates.bag.reader import BagReader
 from playmates.bag.recorder import absolute
+from playmates.tools.errors import ToolError
+from playmates.tools.interfaces import get_message
 
 log = logging.getLogger("playmates.bag")
 
@@ -94,17 +101,14 @@ class Player:
 
     def open(self) -> None:
         """Create one publisher per played topic with the QoS its publishers had when recorded."""
-        from playmates.runtime import messages
-        from playmates.runtime.errors import DdsRuntimeError
-
         for name in self._selected:
             topic = self.bag.info.topic(name)
             if topic.serialization_format != "cdr":
                 log.warning("skipping %s: serialization %r is not cdr", name, topic.serialization_format)
                 continue
             try:
-                msg_type = messages.get_message(topic.type)
-            except DdsRuntimeError as exc:
+                msg_type = get_message(topic.type)
+            except ToolError as exc:
                 log.warning("skipping %s: %s", name, exc)
                 continue
             profile = playback_profile(topic.offered_qos_profiles)
@@ -115,8 +119,6 @@ class Player:
         if not self.outputs:
             raise BagError(f"{self.bag.info.path}: none of the selected topics can be played")
         if self.clock_hz:
-            from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
             # RELIABLE matches both rclpy's best-effort clock subscription and reliable ones.
             clock_qos = QoSProfile(
                 history=HistoryPolicy.KEEP_LAST,
@@ -124,9 +126,7 @@ class Player:
                 reliability=ReliabilityPolicy.RELIABLE,
                 durability=DurabilityPolicy.VOLATILE,
             )
-            self._clock_type = messages.get_message("rosgraph_msgs/msg/Clock")
-            self._time_type = messages.get_message("builtin_interfaces/msg/Time")
-            self._clock_pub = self.node.create_publisher(self._clock_type, "/clock", clock_qos)
+            self._clock_pub = self.node.create_publisher(Clock, "/clock", clock_qos)
 
     @property
     def message_count(self) -> int:
@@ -139,7 +139,7 @@ class Player:
 
     def _publish_clock(self, bag_ns: int) -> None:
         sec, nanosec = divmod(max(bag_ns, 0), _S)
-        self._clock_pub.publish(self._clock_type(clock=self._time_type(sec=sec, nanosec=nanosec)))
+        self._clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
 
     def _wait_until(self, due: float, anchor: float, clock_next: float | None) -> float | None:
         """Sleep until ``due`` (monotonic), publishing /clock ticks on the way."""
@@ -179,8 +179,6 @@ class Player:
 
     def close(self, ack_timeout: float = 2.0) -> None:
         """Give reliable subscribers a moment to take the last samples, then drop the publishers."""
-        from playmates.runtime.duration import Duration
-
         for out in self.outputs.values():
             waiter = getattr(out.publisher, "wait_for_all_acked", None)
             if waiter is not None and out.count:

@@ -15,7 +15,15 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import Any
 
-from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
 
 _S = 1_000_000_000
 #: History depth rosbag2 uses when no publisher says more (rmw_qos_profile_default).
@@ -33,7 +41,7 @@ def _time(duration: Any) -> QosTime:
 
 
 def to_rosbags(profile: Any) -> Qos:
-    """A runtime (rclpy) QoSProfile as the ``Qos`` rosbags writes into metadata.yaml."""
+    """An rclpy QoSProfile as the ``Qos`` rosbags writes into metadata.yaml."""
     liveliness = int(profile.liveliness)
     return Qos(
         history=QosHistory(int(profile.history)),
@@ -48,43 +56,13 @@ def to_rosbags(profile: Any) -> Qos:
     )
 
 
-def from_dds(qos: Any) -> Any:
-    """A cyclonedds ``Qos`` (from DCPSPublication) as a runtime QoSProfile."""
-    from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-    names = {type(p).__name__: p for p in qos}  # e.g. "Reliability.Reliable"
-    reliable = "Reliability.Reliable" in names
-    transient = any(n in names for n in ("Durability.TransientLocal", "Durability.Transient", "Durability.Persistent"))
-    keep_all = "History.KeepAll" in names
-    depth = getattr(names.get("History.KeepLast"), "depth", 1)
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST,
-        depth=0 if keep_all else int(depth),
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE,
-    )
+def endpoint_profile(info: Any) -> QoSProfile | None:
+    """The QoSProfile of one ``get_publishers_info_by_topic`` entry (rclpy's TopicEndpointInfo)."""
+    return getattr(info, "qos_profile", None)
 
 
-def endpoint_profile(info: Any) -> Any | None:
-    """The QoSProfile of one ``get_publishers_info_by_topic`` entry.
-
-    rclpy returns TopicEndpointInfo objects with ``qos_profile``; an early runtime slice returned
-    dicts with the raw DDS ``qos``. Both are accepted so the recorder does not depend on which.
-    """
-    profile = getattr(info, "qos_profile", None)
-    if profile is not None:
-        return profile
-    if isinstance(info, dict):
-        if info.get("qos_profile") is not None:
-            return info["qos_profile"]
-        if info.get("qos") is not None:
-            return from_dds(info["qos"])
-    return None
-
-
-def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable[int], least: int = DEFAULT_DEPTH) -> Any:
-    from playmates.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
+def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable[int],
+           least: int = DEFAULT_DEPTH) -> QoSProfile:
     all_reliable = bool(reliable) and all(reliable)
     all_transient = bool(transient) and all(transient)
     depth = max([least, *depths])
@@ -96,15 +74,14 @@ def _adapt(reliable: Sequence[bool], transient: Sequence[bool], depths: Iterable
     )
 
 
-def subscription_profile(offers: Sequence[Any]) -> Any:
-    """The recorder's subscription QoS for publishers offering ``offers`` (runtime QoSProfiles).
+def subscription_profile(offers: Sequence[QoSProfile]) -> QoSProfile:
+    """The recorder's subscription QoS for publishers offering ``offers``.
 
     The depth is at least RECORD_DEPTH and at least every publisher's depth, so a burst is
     not dropped on our side. (A transient-local reader still gets only what each publisher
-    keeps: its own depth.)
+    keeps: its own depth.) DDS does not announce a remote publisher's history depth (rclpy
+    reports 0 for it), so RECORD_DEPTH is what usually decides.
     """
-    from playmates.runtime.qos import DurabilityPolicy, ReliabilityPolicy
-
     return _adapt(
         [p.reliability == ReliabilityPolicy.RELIABLE for p in offers],
         [p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offers],
@@ -113,7 +90,7 @@ def subscription_profile(offers: Sequence[Any]) -> Any:
     )
 
 
-def playback_profile(recorded: Sequence[Qos]) -> Any:
+def playback_profile(recorded: Sequence[Qos]) -> QoSProfile:
     """The player's publisher QoS for a topic recorded with ``recorded`` offers (rosbags Qos)."""
     return _adapt(
         [q.reliability == QosReliability.RELIABLE for q in recorded],

@@ -1,4 +1,4 @@
-"""Recording topics into a rosbag2 bag (MCAP storage) through the runtime's raw subscriptions.
+"""Recording topics into a rosbag2 bag (MCAP storage) through rclpy's raw subscriptions.
 
 rosbags 0.11.9's ``Writer`` has an MCAP storage plugin (``StoragePlugin.MCAP``) that writes
 rosbag2's own layout (profile ``ros2``, one schema per type with the ``ros2msg`` definition, one
@@ -26,7 +26,15 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.errors import WriterError
 
 from playmates.bag.errors import BagError
-from playmates.bag.qos import describe, endpoint_profile, subscription_profile, to_rosbags
+from playmates.bag.qos import (
+    describe,
+    endpoint_profile,
+    subscription_profile,
+    to_rosbags,
+)
+from playmates.bag.types import message_definition, type_hash
+from playmates.tools.errors import ToolError
+from playmates.tools.interfaces import get_message
 
 log = logging.getLogger("playmates.bag")
 
@@ -159,9 +167,6 @@ class Recorder:
         return [t for t in self.wanted if t not in self.recorded and t not in self._skipped]
 
     def _subscribe(self, topic: str, types: Sequence[str]) -> bool:
-        from playmates.runtime import messages
-        from playmates.runtime.errors import DdsRuntimeError
-
         infos = self.node.get_publishers_info_by_topic(topic)
         if not infos:
             return False  # only subscribers so far: wait, so the QoS can follow the publishers
@@ -169,10 +174,10 @@ class Recorder:
         if len(types) > 1:
             log.warning("%s carries several types %s; recording %s only", topic, list(types), typename)
         try:
-            msg_type = messages.get_message(typename)
-            msgdef = messages.message_definition(typename)
-            rihs01 = messages.type_hash(typename)
-        except DdsRuntimeError as exc:
+            msg_type = get_message(typename)
+            msgdef = message_definition(typename)
+            rihs01 = type_hash(typename)
+        except (BagError, ToolError) as exc:
             self._skipped.add(topic)
             log.warning("not recording %s: %s", topic, exc)
             return False

@@ -9,7 +9,7 @@ import sys
 
 from playmates.launch.graph import Graph, NodeSpec, find_graph, load_graph, read_graph
 from playmates.launch.dds import local_environment
-from playmates.launch.supervisor import LOCAL_CYCLONEDDS, Supervisor
+from playmates.launch.supervisor import Supervisor
 
 EPILOG = """\
 examples:
@@ -64,8 +64,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--local",
         action="store_true",
-        help=f"set CYCLONEDDS_URI to a loopback-only configuration ({LOCAL_CYCLONEDDS.name}); "
-        "otherwise the environment's DDS settings are inherited",
+        help="keep DDS on this host (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) with the project's Fast DDS "
+        "profile (fastdds.xml: 16 MB shared memory for images); otherwise the environment's DDS settings "
+        "are inherited",
     )
     parser.add_argument("--domain-id", type=int, metavar="N", help="set ROS_DOMAIN_ID for every process")
     parser.add_argument("-s", "--show-args", action="store_true", help="list the graph's arguments and exit")
@@ -99,7 +100,6 @@ def environment(local: bool, domain_id: int | None) -> dict[str, str]:
     """The environment the processes inherit."""
     env = dict(os.environ)
     if local:
-        env["CYCLONEDDS_URI"] = LOCAL_CYCLONEDDS.as_uri()
         env.update(local_environment())
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)

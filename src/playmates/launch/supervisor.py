@@ -30,8 +30,6 @@ from typing import TextIO
 from playmates.launch.errors import LaunchError
 from playmates.launch.graph import Entry, NodeSpec, ProcessSpec
 
-#: Cyclone DDS configuration for ``--local``: loopback only, no multicast.
-LOCAL_CYCLONEDDS = Path(__file__).with_name("cyclonedds-local.xml")
 
 _PR_SET_PDEATHSIG = 1
 

@@ -23,8 +23,8 @@ from typing import Any
 
 from tqdm import tqdm
 
-from playmates.physical import PAPER_TABLE8, ROW_LABELS, STRATEGIES
 from playmates.domain import physical_environment
+from playmates.physical import PAPER_TABLE8, ROW_LABELS, STRATEGIES
 from playmates.session import SessionConfig, SessionError, action_text, run_session
 
 

@@ -17,9 +17,18 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import rclpy
+from playmates_msgs.msg import Interaction, InteractionAck, Predictions
+from playmates_ros.qos import MODEL, RECORDS, reliable
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from std_msgs.msg import Empty
+
 from playmates.bag.reader import BagReader
-from playmates.runtime.messages import deserialize, get_message
-from playmates.session import LOCAL_DDS, SessionError
+from playmates.launch.dds import local_environment
+from playmates.session import SessionError
 
 
 @dataclass
@@ -54,14 +63,12 @@ def recorded_model(bag: Path, robot: str) -> tuple[int, dict[tuple[str, str], tu
     """(number of interactions, last predictions) of ``robot``'s learner in the bag."""
     sequences: set[int] = set()
     last = None
-    for typename in ("playmates_msgs/msg/Interaction", "playmates_msgs/msg/Predictions"):
-        get_message(typename)  # deserialize() needs the class built
     with BagReader(bag) as reader:
         for topic, _stamp, data in reader.messages({f"/{robot}/interactions", f"/{robot}/learner/predictions"}):
             if topic.endswith("/interactions"):
-                sequences.add(int(deserialize(data, "playmates_msgs/msg/Interaction").sequence))
+                sequences.add(int(deserialize_message(data, Interaction).sequence))
             else:
-                last = deserialize(data, "playmates_msgs/msg/Predictions")
+                last = deserialize_message(data, Predictions)
     if last is None:
         raise SessionError(f"bag {bag} has no /{robot}/learner/predictions: record a whole session "
                            "with `playmates physical record`")
@@ -72,30 +79,17 @@ def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0
                               domain_id: int | None = None, timeout: float = 120.0) -> ReplayOutcome:
     """Play the bag's interactions into a new learner node; return both models."""
     count, recorded = recorded_model(bag, robot)
-    os.environ["CYCLONEDDS_URI"] = LOCAL_DDS.as_uri()
-    if domain_id is not None:
-        os.environ["ROS_DOMAIN_ID"] = str(domain_id)
-    from playmates.runtime.context import Context
-    from playmates.runtime.executors import SingleThreadedExecutor
-    from playmates.runtime.messages import get_message
-    from playmates.runtime.node import Node
-    from playmates.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
-    latched = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    os.environ.update(local_environment(domain_id))
     context = Context()
-    context.init([], domain_id=domain_id)
+    rclpy.init(args=[], context=context, domain_id=domain_id)
     node = Node("replay_check", context=context)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     acks: set[int] = set()
     replayed: list = []
-    node.create_subscription(get_message("playmates_msgs/msg/InteractionAck"), f"/{robot}/interactions/ack",
-                             lambda m: acks.add(int(m.sequence)), latched)
-    node.create_subscription(get_message("playmates_msgs/msg/Predictions"), f"/{robot}/learner/predictions",
-                             replayed.append, QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                                                         durability=DurabilityPolicy.TRANSIENT_LOCAL))
-    train = node.create_publisher(get_message("std_msgs/msg/Empty"), f"/{robot}/learner/train", 10)
+    node.create_subscription(InteractionAck, f"/{robot}/interactions/ack", lambda m: acks.add(int(m.sequence)), RECORDS)
+    node.create_subscription(Predictions, f"/{robot}/learner/predictions", replayed.append, MODEL)
+    train = node.create_publisher(Empty, f"/{robot}/learner/train", reliable(10))
     journal = Path(tempfile.mkdtemp(prefix="playmates-replay-")) / "journal.jsonl"
     learner = subprocess.Popen(
         [sys.executable, "-m", "playmates_ros.learner", "--ros-args", "-r", f"__ns:=/{robot}",
@@ -118,7 +112,7 @@ def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0
                                    "--rate", f"{rate:g}", "--topics", f"/{robot}/interactions"],
                                   stdin=subprocess.DEVNULL)
         spin_until(lambda: len(acks) >= count, f"{count} interactions acknowledged")
-        train.publish(get_message("std_msgs/msg/Empty")())
+        train.publish(Empty())
         spin_until(lambda: bool(replayed) and len(replayed[-1].predictions) > 0, "the replayed model")
     finally:
         for proc in (player, learner):
@@ -129,5 +123,6 @@ def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0
                 except subprocess.TimeoutExpired:
                     proc.kill()
         node.destroy_node()
-        context.shutdown()
+        executor.shutdown(timeout_sec=1.0)
+        context.try_shutdown()
     return ReplayOutcome(count, recorded, _predictions(replayed[-1]))

@@ -19,6 +19,21 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from playmates_msgs.msg import (
+    ArmAction,
+    BehaviourState,
+    BlobArray,
+    Interaction,
+    InteractionAck,
+)
+from playmates_msgs.msg import ArmStatus as ArmStatusMsg
+from playmates_msgs.msg import Saliencies as SalienciesMsg
+from playmates_msgs.msg import Saliency as SaliencyMsg
+from playmates_msgs.msg import SoundEvent as SoundEventMsg
+from playmates_msgs.msg import Turn as TurnMsg
+from rclpy.node import Node
 
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.adapters import LearnerRole, PartnerRole
@@ -53,23 +68,9 @@ from playmates.partner import PARTNERS, PartnerBehaviour
 from playmates.perception import PerceptionError
 from playmates.perception.camera import load_camera
 from playmates.strategies import STRATEGIES, Strategy
-from playmates_ros.records import msg_from_record, record_from_msg
 from playmates_ros.qos import EVENTS, MODEL, RECORDS, SENSOR, STATE
-from playmates_ros.ros import Node, get_message, run
-
-ArmAction = get_message("playmates_msgs/msg/ArmAction")
-ArmStatusMsg = get_message("playmates_msgs/msg/ArmStatus")
-BehaviourState = get_message("playmates_msgs/msg/BehaviourState")
-BlobArray = get_message("playmates_msgs/msg/BlobArray")
-Interaction = get_message("playmates_msgs/msg/Interaction")
-InteractionAck = get_message("playmates_msgs/msg/InteractionAck")
-SaliencyMsg = get_message("playmates_msgs/msg/Saliency")
-SalienciesMsg = get_message("playmates_msgs/msg/Saliencies")
-SoundEventMsg = get_message("playmates_msgs/msg/SoundEvent")
-TurnMsg = get_message("playmates_msgs/msg/Turn")
-Odometry = get_message("nav_msgs/msg/Odometry")
-Twist = get_message("geometry_msgs/msg/Twist")
-
+from playmates_ros.records import msg_from_record, record_from_msg
+from playmates_ros.spin import run
 
 ARM_STATES = {ArmStatusMsg.STARTED: "started", ArmStatusMsg.DONE: "done", ArmStatusMsg.FAILED: "failed"}
 

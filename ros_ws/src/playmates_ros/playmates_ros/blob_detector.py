@@ -13,18 +13,18 @@ import math
 import sys
 from typing import Any
 
+from playmates_msgs.msg import Blob, BlobArray
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Image, JointState
+
 from playmates.perception import PerceptionError
 from playmates.perception.blobs import BlobDetector, DetectorSettings, draw_blobs
 from playmates.perception.camera import load_camera
 from playmates.perception.images import fill_image, image_to_bgr
 from playmates.perception.templates import PARAMETER_FIELDS, load_templates
-from playmates_ros.ros import Node, get_message, qos_profile_sensor_data, run
-
-Image = get_message("sensor_msgs/msg/Image")
-JointState = get_message("sensor_msgs/msg/JointState")
-Blob = get_message("playmates_msgs/msg/Blob")
-BlobArray = get_message("playmates_msgs/msg/BlobArray")
-SetParametersResult = get_message("rcl_interfaces/msg/SetParametersResult")
+from playmates_ros.spin import run
 
 _SETTINGS = ("merge_gap", "merge_max_aspect", "merge_min_fill", "size_tolerance")
 

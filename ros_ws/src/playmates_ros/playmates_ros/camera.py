@@ -13,12 +13,14 @@ import sys
 import time
 from typing import Any
 
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import Image
+
 from playmates.perception import PerceptionError
 from playmates.perception.devices import Backoff, open_camera
 from playmates.perception.images import fill_image
-from playmates_ros.ros import Node, get_message, qos_profile_sensor_data, run
-
-Image = get_message("sensor_msgs/msg/Image")
+from playmates_ros.spin import run
 
 
 class CameraNode(Node):

@@ -17,19 +17,16 @@ import sys
 import time
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from playmates_msgs.msg import ArmAction, ArmStatus
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
 from playmates.dynamixel import DynamixelError, RobotDriver, load_robot
 from playmates_ros.qos import EVENTS, SENSOR
-from playmates_ros.ros import Node, get_message, run
-
-ArmAction = get_message("playmates_msgs/msg/ArmAction")
-ArmStatus = get_message("playmates_msgs/msg/ArmStatus")
-JointState = get_message("sensor_msgs/msg/JointState")
-Odometry = get_message("nav_msgs/msg/Odometry")
-Twist = get_message("geometry_msgs/msg/Twist")
-DiagnosticArray = get_message("diagnostic_msgs/msg/DiagnosticArray")
-DiagnosticStatus = get_message("diagnostic_msgs/msg/DiagnosticStatus")
-KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
-
+from playmates_ros.spin import run
 
 
 class DynamixelNode(Node):

@@ -16,7 +16,15 @@ from typing import Any
 
 import yaml
 
-from playmates.launch.graph import Graph, NodeSpec, ProcessSpec, default_roots, find_graph, load_graph, read_graph
+from playmates.launch.graph import (
+    Graph,
+    NodeSpec,
+    ProcessSpec,
+    default_roots,
+    find_graph,
+    load_graph,
+    read_graph,
+)
 
 PACKAGE = "playmates_ros"
 
@@ -115,7 +123,10 @@ def declared_arguments(graph_file: str | Path) -> list[dict[str, Any]]:
 def share_directory() -> Path | None:
     """The installed share directory of playmates_ros, where ament is present."""
     try:
-        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+        from ament_index_python.packages import (
+            PackageNotFoundError,
+            get_package_share_directory,
+        )
     except ImportError:
         return None
     try:

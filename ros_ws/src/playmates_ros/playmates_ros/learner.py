@@ -20,24 +20,31 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from diagnostic_msgs.msg import KeyValue
+from playmates_msgs.msg import (
+    Decision,
+    GroundTruthObjects,
+    InteractionAck,
+    ModelState,
+    Prediction,
+    Predictions,
+)
+from playmates_msgs.msg import Interaction as InteractionMsg
+from rclpy.node import Node
+from std_msgs.msg import Empty
 
-from playmates.domain import DomainError, Interaction, physical_domain, physical_environment
+from playmates.domain import (
+    DomainError,
+    Interaction,
+    physical_domain,
+    physical_environment,
+)
 from playmates.journal import InteractionJournal, JournalError
 from playmates.learner import CLASSIFIERS, Learner
 from playmates.metrics import evaluate
-from playmates_ros.records import record_from_msg
 from playmates_ros.qos import MODEL, RECORDS
-from playmates_ros.ros import Node, get_message, run
-
-InteractionMsg = get_message("playmates_msgs/msg/Interaction")
-InteractionAck = get_message("playmates_msgs/msg/InteractionAck")
-ModelState = get_message("playmates_msgs/msg/ModelState")
-Predictions = get_message("playmates_msgs/msg/Predictions")
-Prediction = get_message("playmates_msgs/msg/Prediction")
-Decision = get_message("playmates_msgs/msg/Decision")
-KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
-Empty = get_message("std_msgs/msg/Empty")
-GroundTruthObjects = get_message("playmates_msgs/msg/GroundTruthObjects")
+from playmates_ros.records import record_from_msg
+from playmates_ros.spin import run
 
 NAN = float("nan")
 

@@ -14,14 +14,15 @@ import sys
 from typing import Any
 
 import numpy as np
+from playmates_msgs.msg import AudioChunk
+from rclpy.duration import Duration
+from rclpy.node import Node
 
 from playmates.perception import PerceptionError
 from playmates.perception.devices import import_sounddevice, resolve_microphone
 from playmates.perception.sound import load_audio_config
 from playmates_ros.qos import AUDIO
-from playmates_ros.ros import Duration, Node, get_message, run
-
-AudioChunk = get_message("playmates_msgs/msg/AudioChunk")
+from playmates_ros.spin import run
 
 
 class MicrophoneNode(Node):

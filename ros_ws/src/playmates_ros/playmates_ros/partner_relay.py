@@ -9,16 +9,14 @@ from __future__ import annotations
 
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from playmates_msgs.msg import Interaction
+from rclpy.node import Node
+
 from playmates.relay import PartnerRelay, RelayError
-from playmates_ros.records import msg_from_record, record_from_msg
 from playmates_ros.qos import RECORDS
-from playmates_ros.ros import Node, get_message, run
-
-Interaction = get_message("playmates_msgs/msg/Interaction")
-DiagnosticArray = get_message("diagnostic_msgs/msg/DiagnosticArray")
-DiagnosticStatus = get_message("diagnostic_msgs/msg/DiagnosticStatus")
-KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
-
+from playmates_ros.records import msg_from_record, record_from_msg
+from playmates_ros.spin import run
 
 
 class PartnerRelayNode(Node):

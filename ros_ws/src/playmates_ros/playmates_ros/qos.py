@@ -6,7 +6,12 @@ volatile writer), so nodes take their profiles from here instead of spelling the
 
 from __future__ import annotations
 
-from playmates_ros.ros import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import (
+    DurabilityPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
 
 
 def reliable(depth: int = 10) -> QoSProfile:

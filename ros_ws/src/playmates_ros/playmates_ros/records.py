@@ -9,10 +9,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from playmates_ros.ros import get_message
-
-Interaction = get_message("playmates_msgs/msg/Interaction")
-KeyValue = get_message("diagnostic_msgs/msg/KeyValue")
+from diagnostic_msgs.msg import KeyValue
+from playmates_msgs.msg import Interaction
 
 #: Record keys carried one to one by Interaction fields.
 _PLAIN = ("robot", "sequence", "object_id", "action_type", "sound", "strategy", "demonstration")

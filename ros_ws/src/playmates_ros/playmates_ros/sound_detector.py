@@ -14,16 +14,16 @@ from dataclasses import fields
 from typing import Any
 
 import numpy as np
+from playmates_msgs.msg import AudioChunk
+from playmates_msgs.msg import SoundEvent as SoundEventMsg
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.time import Time
 
 from playmates.perception import PerceptionError
 from playmates.perception.sound import SoundDetector, load_audio_config
 from playmates_ros.qos import AUDIO, EVENTS
-from playmates_ros.ros import Node, Time, get_message, run
-
-AudioChunk = get_message("playmates_msgs/msg/AudioChunk")
-SoundEventMsg = get_message("playmates_msgs/msg/SoundEvent")
-SetParametersResult = get_message("rcl_interfaces/msg/SetParametersResult")
-
+from playmates_ros.spin import run
 
 
 class SoundDetectorNode(Node):

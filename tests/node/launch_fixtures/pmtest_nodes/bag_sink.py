@@ -6,7 +6,10 @@ Usage: python -m pmtest_nodes.bag_sink TOPIC TYPE [reliable|best_effort] [transi
 import sys
 import time
 
-from playmates_ros.ros import DurabilityPolicy, Node, QoSProfile, ReliabilityPolicy, get_message, run
+from playmates.tools.interfaces import get_message
+from playmates_ros.spin import run
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 
 class Sink(Node):

@@ -10,15 +10,10 @@ Prints "done" when the pattern has been sent.
 import sys
 import time
 
-from playmates_ros.ros import (
-    DurabilityPolicy,
-    Node,
-    QoSProfile,
-    ReliabilityPolicy,
-    get_message,
-    qos_profile_sensor_data,
-    rclpy,
-)
+import rclpy
+from playmates.tools.interfaces import get_message
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 String = get_message("std_msgs/msg/String")
 BlobArray = get_message("playmates_msgs/msg/BlobArray")

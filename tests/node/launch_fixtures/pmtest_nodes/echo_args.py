@@ -8,7 +8,8 @@ import time
 import os
 
 print("ARGV " + json.dumps(sys.argv[1:]), flush=True)
-print("ENV CYCLONEDDS_URI=" + os.environ.get("CYCLONEDDS_URI", ""), flush=True)
+print("ENV ROS_AUTOMATIC_DISCOVERY_RANGE=" + os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", ""), flush=True)
+print("ENV FASTRTPS_DEFAULT_PROFILES_FILE=" + os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE", ""), flush=True)
 print("ENV ROS_DOMAIN_ID=" + os.environ.get("ROS_DOMAIN_ID", ""), flush=True)
 print("ENV PM_EXTRA=" + os.environ.get("PM_EXTRA", ""), flush=True)
 try:

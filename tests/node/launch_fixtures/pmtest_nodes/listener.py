@@ -1,6 +1,8 @@
 """A demo listener: prints every std_msgs/String it hears on ``chatter``."""
 
-from playmates_ros.ros import Node, get_message, run
+from playmates.tools.interfaces import get_message
+from playmates_ros.spin import run
+from rclpy.node import Node
 
 String = get_message("std_msgs/msg/String")
 

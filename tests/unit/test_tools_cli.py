@@ -1,10 +1,10 @@
-"""The topic tools' argument handling and error messages (no DDS traffic needed)."""
+"""The topic tools' argument handling and error messages (bad input is refused before joining the graph)."""
 
 from __future__ import annotations
 
 import pytest
 
-from playmates.runtime.cli import main
+from playmates.cli import main
 
 
 def test_bad_type_and_bad_field_are_named(capsys):

@@ -1,24 +1,33 @@
-"""``playmates topic list|echo|hz|pub|info`` and ``playmates node list``: ros2's tools without ROS.
+"""``playmates topic list|info|echo|hz|pub``: ros2 topic's verbs, flags and output, on rclpy.
 
-They behave like their ros2 counterparts (output format, QoS choices, waiting rules) and run on
-the Cyclone DDS runtime, so they see real ROS 2 Jazzy nodes on the same network too (when
-those use rmw_cyclonedds_cpp or a compatible Fast DDS, see docs/runtime.md). Each tool joins
-the graph as a hidden node (name starting with '_'), like the ros2 daemon.
+Each verb joins the graph as a hidden node (playmates.tools.probe) and waits for discovery to
+settle. Messages are printed as ``ros2 topic echo`` prints them (playmates.tools.interfaces).
 """
 
 from __future__ import annotations
 
 import argparse
+import copy
 import math
-import os
 import sys
 import time
 from collections import deque
 from typing import Any
 
-from playmates.runtime.errors import DdsRuntimeError
+from rclpy import qos
+from rclpy.duration import Duration
+from rclpy.qos import qos_profile_sensor_data
 
-_DISCOVERY_SETTLE = 0.5
+from playmates.tools.errors import ToolError
+from playmates.tools.interfaces import (
+    get_message,
+    message_from_yaml,
+    message_to_csv,
+    message_to_yaml,
+)
+from playmates.tools.probe import Probe, hidden
+
+__all__ = ["register"]
 
 
 def _add_qos_args(parser: argparse.ArgumentParser, default_profile: str) -> None:
@@ -34,10 +43,8 @@ def _add_qos_args(parser: argparse.ArgumentParser, default_profile: str) -> None
 
 
 def _profile_from_args(args: argparse.Namespace, default_profile: str) -> Any:
-    from playmates.runtime import qos
-
     base = qos.QoSPresetProfiles.get_from_short_key(args.qos_profile or default_profile)
-    profile = qos.QoSProfile(**base.get_c_qos_profile())
+    profile = copy.copy(base)
     if args.qos_history:
         profile.history = qos.HistoryPolicy[args.qos_history.upper()]
     if args.qos_depth is not None:
@@ -53,66 +60,22 @@ def _qos_given(args: argparse.Namespace) -> bool:
     return any(getattr(args, k) is not None for k in ("qos_profile", "qos_depth", "qos_history", "qos_reliability", "qos_durability"))
 
 
-class _Tool:
-    """A hidden node in a private context, like the ros2 CLI's daemon node."""
-
-    def __init__(self) -> None:
-        from playmates.runtime.context import Context
-        from playmates.runtime.executors import SingleThreadedExecutor
-        from playmates.runtime.node import Node
-
-        self.context = Context()
-        self.context.init([])
-        from playmates.runtime.context import install_signal_handlers
-
-        install_signal_handlers()
-        self.node = Node(f"_playmates_cli_{os.getpid()}", context=self.context)
-        # Start hearing ros_discovery_info now, so node names are known once discovery settles.
-        self.context.graph.reader  # noqa: B018
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-
-    def settle(self, probe: Any, spin_time: float) -> Any:
-        """Poll ``probe()`` until its answer stops changing (or ``spin_time`` passes)."""
-        start = time.monotonic()
-        last = probe()
-        changed = start
-        while True:
-            now = time.monotonic()
-            if now - changed >= _DISCOVERY_SETTLE or now - start >= spin_time:
-                return last
-            time.sleep(0.05)
-            value = probe()
-            if value != last:
-                last, changed = value, time.monotonic()
-
-    def spin(self, timeout: float | None = None) -> None:
-        self.executor.spin_once(timeout_sec=timeout)
-
-    def close(self) -> None:
-        if self.context.ok():
-            self.node.destroy_node()
-            self.context.shutdown()
-
-
-def _hidden(name: str) -> bool:
-    return any(tok.startswith("_") for tok in name.split("/") if tok)
-
-
-def _wait_for_type(tool: _Tool, topic: str, wait: bool) -> str:
+def _wait_for_type(tool: Probe, topic: str, wait: bool) -> str:
     warned = False
     while True:
         for name, types in tool.node.get_topic_names_and_types():
             if name == topic:
                 if len(types) > 1:
-                    raise DdsRuntimeError(f"topic {topic} has several types {types}; give the type explicitly")
+                    raise ToolError(f"topic {topic} has several types {types}; give the type explicitly")
                 return types[0]
         if not wait:
-            raise DdsRuntimeError(f"could not determine the type of {topic}: no publisher or subscriber seen; give TYPE")
+            raise ToolError(f"could not determine the type of {topic}: no publisher or subscriber seen; give TYPE")
         if not warned:
             print(f"WARNING: topic [{topic}] does not appear to be published yet", file=sys.stderr, flush=True)
             warned = True
-        time.sleep(0.1)
+        tool.spin(0.1)
+        if not tool.ok():
+            raise KeyboardInterrupt
 
 
 def _resolve(topic: str) -> str:
@@ -121,24 +84,24 @@ def _resolve(topic: str) -> str:
 
 # ---------------------------------------------------------------------- topic list / info
 def _topic_list(args: argparse.Namespace) -> int:
-    tool = _Tool()
+    tool = Probe()
     try:
         topics = tool.settle(tool.node.get_topic_names_and_types, args.spin_time)
     finally:
         tool.close()
     for name, types in topics:
-        if _hidden(name) and not args.include_hidden_topics:
+        if hidden(name) and not args.include_hidden_topics:
             continue
         if args.count_topics:
             continue
         print(f"{name} [{', '.join(types)}]" if args.show_types else name)
     if args.count_topics:
-        print(len([n for n, _ in topics if args.include_hidden_topics or not _hidden(n)]))
+        print(len([n for n, _ in topics if args.include_hidden_topics or not hidden(n)]))
     return 0
 
 
 def _topic_info(args: argparse.Namespace) -> int:
-    tool = _Tool()
+    tool = Probe()
     topic = _resolve(args.topic)
     try:
         topics = dict(tool.settle(tool.node.get_topic_names_and_types, args.spin_time))
@@ -167,10 +130,8 @@ def _topic_info(args: argparse.Namespace) -> int:
 
 
 # ---------------------------------------------------------------------- echo
-def _choose_echo_qos(tool: _Tool, topic: str, args: argparse.Namespace) -> Any:
+def _choose_echo_qos(tool: Probe, topic: str, args: argparse.Namespace) -> Any:
     """ros2 topic echo's choice: sensor_data, upgraded when every publisher offers more."""
-    from playmates.runtime import qos
-
     profile = _profile_from_args(args, "sensor_data")
     if _qos_given(args):
         return profile
@@ -185,10 +146,7 @@ def _choose_echo_qos(tool: _Tool, topic: str, args: argparse.Namespace) -> Any:
 
 
 def _topic_echo(args: argparse.Namespace) -> int:
-    from playmates.runtime.convert import message_to_csv, message_to_yaml
-    from playmates.runtime.messages import get_message
-
-    tool = _Tool()
+    tool = Probe()
     topic = _resolve(args.topic)
     try:
         if args.type:
@@ -197,7 +155,7 @@ def _topic_echo(args: argparse.Namespace) -> int:
             tool.settle(tool.node.get_topic_names_and_types, 1.0)
             type_name = _wait_for_type(tool, topic, wait=True)
         msg_type = get_message(type_name)
-        tool.settle(lambda: len(tool.node.get_publishers_info_by_topic(topic)), 0.6)
+        tool.settle(lambda: len(tool.node.get_publishers_info_by_topic(topic)), 3.0)
         profile = _choose_echo_qos(tool, topic, args)
         truncate = None if args.full_length else args.truncate_length
         done = {"n": 0}
@@ -225,7 +183,7 @@ def _topic_echo(args: argparse.Namespace) -> int:
             done["n"] += 1
 
         tool.node.create_subscription(msg_type, topic, show, profile, raw=args.raw)
-        while tool.context.ok():
+        while tool.ok():
             if args.once and done["n"] >= 1:
                 break
             tool.spin(0.25)
@@ -238,10 +196,7 @@ def _topic_echo(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------- hz
 def _topic_hz(args: argparse.Namespace) -> int:
-    from playmates.runtime.messages import get_message
-    from playmates.runtime.qos import qos_profile_sensor_data
-
-    tool = _Tool()
+    tool = Probe()
     topic = _resolve(args.topic)
     try:
         tool.settle(tool.node.get_topic_names_and_types, 1.0)
@@ -255,7 +210,7 @@ def _topic_hz(args: argparse.Namespace) -> int:
         tool.node.create_subscription(get_message(type_name), topic, heard, qos_profile_sensor_data, raw=True)
         last_print = time.monotonic()
         last_count = 0
-        while tool.context.ok():
+        while tool.ok():
             tool.spin(0.1)
             if time.monotonic() - last_print < 1.0:
                 continue
@@ -279,14 +234,12 @@ def _topic_hz(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------------- pub
 def _topic_pub(args: argparse.Namespace) -> int:
-    from playmates.runtime.convert import message_from_yaml
-
     msg = message_from_yaml(args.type, args.values)
     times = 1 if args.once else args.times
     wait_matching = args.wait_matching_subscriptions
     if wait_matching is None:
         wait_matching = 1 if times else 0
-    tool = _Tool()
+    tool = Probe()
     topic = _resolve(args.topic)
     try:
         profile = _profile_from_args(args, "default")
@@ -294,14 +247,14 @@ def _topic_pub(args: argparse.Namespace) -> int:
         if wait_matching:
             print(f"Waiting for at least {wait_matching} matching subscription(s)...", flush=True)
             while pub.get_subscription_count() < wait_matching:
-                if not tool.context.ok():
+                if not tool.ok():
                     return 1
-                time.sleep(0.05)
+                tool.spin(0.05)
         print("publisher: beginning loop", flush=True)
         count = 0
         period = 1.0 / args.rate if args.rate > 0 else None
         next_at = time.monotonic()
-        while tool.context.ok():
+        while tool.ok():
             count += 1
             if not args.values or "now" in args.values or "auto" in args.values:
                 msg = message_from_yaml(args.type, args.values)
@@ -327,33 +280,14 @@ def _topic_pub(args: argparse.Namespace) -> int:
     return 0
 
 
-def _duration(seconds: float) -> Any:
-    from playmates.runtime.duration import Duration
-
+def _duration(seconds: float) -> Duration:
     return Duration(seconds=seconds)
 
 
-# ---------------------------------------------------------------------- node list
-def _node_list(args: argparse.Namespace) -> int:
-    tool = _Tool()
-    try:
-        nodes = tool.settle(lambda: sorted(tool.node.get_fully_qualified_node_names()), args.spin_time)
-    finally:
-        tool.close()
-    own = f"_playmates_cli_{os.getpid()}"
-    shown = [n for n in nodes if not n.endswith("/" + own) and (args.all or not n.rsplit("/", 1)[-1].startswith("_"))]
-    if args.count_nodes:
-        print(len(shown))
-    else:
-        for n in shown:
-            print(n)
-    return 0
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``topic`` and ``node`` to the ``playmates`` command."""
+    """Add ``topic`` to the ``playmates`` command."""
     topic = subparsers.add_parser("topic", help="list, echo, measure and publish topics (like ros2 topic)",
-                                  description="Inspect and publish ROS 2 topics over Cyclone DDS (like ros2 topic).")
+                                  description="Inspect and publish ROS 2 topics (like ros2 topic), over rclpy.")
     verbs = topic.add_subparsers(dest="verb", metavar="VERB")
 
     p = verbs.add_parser("list", help="print the topics seen in the graph")
@@ -404,24 +338,3 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_topic_pub)
 
     topic.set_defaults(func=lambda a: (topic.print_help(), 2)[1])
-
-    node = subparsers.add_parser("node", help="list the nodes of the graph (like ros2 node)",
-                                 description="Inspect ROS 2 nodes over Cyclone DDS (like ros2 node).")
-    nverbs = node.add_subparsers(dest="verb", metavar="VERB")
-    p = nverbs.add_parser("list", help="print the fully qualified names of the nodes seen")
-    p.add_argument("-a", "--all", action="store_true", help="also list hidden nodes (names starting with '_')")
-    p.add_argument("-c", "--count-nodes", action="store_true", help="print only the number of nodes")
-    p.add_argument("--spin-time", type=float, default=3.0, help="longest wait for discovery to settle, s")
-    p.set_defaults(func=_node_list)
-    node.set_defaults(func=lambda a: (node.print_help(), 2)[1])
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m playmates.runtime.cli topic ...``: the same as ``playmates topic ...``."""
-    from playmates.cli import main as cli_main
-
-    return cli_main(sys.argv[1:] if argv is None else argv)
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,67 @@
+"""The ``main`` of every node: init rclpy, build the node, spin until Ctrl-C or SIGTERM, clean up.
+
+rclpy's own signal handlers turn SIGINT and SIGTERM into ExternalShutdownException inside
+spin (or KeyboardInterrupt before it starts), so a node stops with one log line and no
+traceback, and its ``destroy_node`` (journals, ports) runs in every case. Bad ROS arguments (a
+params file that is not valid YAML, ``-p rate:=fast`` for a number) end the node with one line
+naming the argument instead of rcl's traceback: exit status 2, as for any bad command line.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterException,
+)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+__all__ = ["BAD_ARGUMENTS", "run"]
+
+#: Exit status of a node whose parameters or ROS arguments are wrong.
+BAD_ARGUMENTS = 2
+
+
+def _name() -> str:
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    return (spec.name if spec is not None else sys.argv[0]).rsplit(".", 1)[-1]
+
+
+def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Run one node in this process; the exit status is 0 on a clean stop."""
+    try:
+        rclpy.init(args=sys.argv if args is None else args)
+    except RCLError as exc:  # rcl parses --ros-args: -p, -r, --params-file
+        print(f"{_name()}: error: its ROS arguments are wrong: {exc}. Check the -p name:=value "
+              "overrides and that --params-file names a readable ROS 2 params file "
+              "(<node>: ros__parameters: ...).", file=sys.stderr)
+        return BAD_ARGUMENTS
+    node = None
+    # Made before the node: a signal during start-up shuts the context down, after which no
+    # executor can be made, and spin() of this one then simply returns.
+    executor = SingleThreadedExecutor()
+    try:
+        node = make_node()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RCLError:
+        if rclpy.ok():
+            raise  # a real failure; with the context shut down it is the signal's doing
+    except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
+        print(f"{_name()}: error: {exc}; fix the parameter (-p name:=value or the params file)", file=sys.stderr)
+        return BAD_ARGUMENTS
+    finally:
+        if node is not None:
+            node.destroy_node()
+        executor.shutdown(timeout_sec=1.0)
+        rclpy.try_shutdown()
+    return 0
