@@ -48,7 +48,8 @@ def test_killed_writer_loses_no_acknowledged_record(tmp_path):
         seq = 0
         while True:
             seq += 1
-            j.append({{"robot": "jenny", "sequence": seq, "pad": "x" * 4000}})
+            j.append({{"robot": "jenny", "sequence": seq, "object_id": "small-green",
+                       "action_type": "poke", "sound": False, "pad": "x" * 4000}})
             print(seq, flush=True)
     """)
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)

@@ -36,8 +36,9 @@ def test_lost_record_is_reported_as_a_gap_after_the_timeout():
     released = relay.poll(now=2.6)
     assert [r["sequence"] for r in released] == [3, 4]
     assert [str(g) for g in relay.stats.gaps] == ["jenny interaction(s) 2 never arrived"]
-    assert relay.offer(record(2), now=3.0) == []  # too late: counted as a duplicate, not re-released
-    assert relay.stats.duplicates == 1
+    with pytest.raises(RelayError, match=r"jenny#2 refused: it arrived after its gap was reported"):
+        relay.offer(record(2), now=3.0)  # too late: named, not re-released out of order
+    assert relay.stats.late == 1 and relay.stats.duplicates == 0
 
 
 def test_records_from_others_or_malformed_are_rejected_with_a_reason():
@@ -46,10 +47,10 @@ def test_records_from_others_or_malformed_are_rejected_with_a_reason():
         relay.offer(record(1, robot="jimmy"), now=0)
     bad = record(1)
     bad["sound"] = "yes"
-    with pytest.raises(RelayError, match="'sound' must be bool"):
+    with pytest.raises(RelayError, match=r"jenny#1 refused: 'sound' must be true or false \(a boolean\), got 'yes'"):
         relay.offer(bad, now=0)
     bad = record(0)
-    with pytest.raises(RelayError, match="start at 1"):
+    with pytest.raises(RelayError, match=r"jenny#0 refused: 'sequence' must be 1\.\.4294967294, got 0"):
         relay.offer(bad, now=0)
     def domain_check(rec):
         if rec["action_type"] not in ("poke", "grasp"):

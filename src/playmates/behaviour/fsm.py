@@ -51,6 +51,7 @@ from playmates.behaviour.signals import (
     Velocity,
 )
 from playmates.behaviour.turns import TurnTaker
+from playmates.records import RecordError, check_record
 
 log = logging.getLogger(__name__)
 
@@ -434,6 +435,11 @@ class Behaviour:
     def on_partner_interaction(self, record: Mapping[str, Any], now: float) -> list[Output]:
         """A record of the partner's interaction (from the relay, already validated and ordered)."""
         if self.turns is None or record.get("robot") != self.settings.partner:
+            return self._flush()
+        try:  # the relay checked it, but anyone may publish on partner/observation
+            check_record(record, robot=self.settings.partner)
+        except RecordError as exc:
+            log.warning("ignored on partner/observation: %s", exc)
             return self._flush()
         sequence = int(record["sequence"])
         if sequence <= self.last_partner_sequence or sequence in self.partner_records:

@@ -78,7 +78,7 @@ class LearnerNode(Node):
             Path(journal).rename(kept)
             self.get_logger().info(f"fresh session: the previous journal is kept as {kept}")
         try:
-            self.journal = InteractionJournal(journal)
+            self.journal = InteractionJournal(journal, robot=robot)
         except JournalError as exc:
             raise SystemExit(f"learner: {exc}") from None
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from playmates.relay import PartnerRelay, RelayError
+from playmates.domain import physical_domain, study_domain
+from playmates.relay import DEFAULT_WINDOW, PartnerRelay, RelayError
 from playmates_ros.records import msg_from_record, record_from_msg
 from playmates_ros.qos import RECORDS
 from playmates_ros.ros import Node, get_message, run
@@ -28,8 +29,14 @@ class PartnerRelayNode(Node):
         super().__init__("partner_relay")
         partner = self.declare_parameter("partner", "").value
         gap_timeout = self.declare_parameter("gap_timeout", 5.0).value
+        window = self.declare_parameter("window", DEFAULT_WINDOW).value
+        domain_name = self.declare_parameter("domain", "physical").value
+        domains = {"physical": physical_domain, "study": study_domain, "any": lambda: None}
         try:
-            self.relay = PartnerRelay(partner, gap_timeout=gap_timeout)
+            if domain_name not in domains:
+                raise RelayError(f"parameter 'domain' is one of {', '.join(domains)}, got {domain_name!r}")
+            self.relay = PartnerRelay(partner, gap_timeout=gap_timeout, window=window,
+                                      domain=domains[domain_name]())
         except RelayError as exc:
             raise SystemExit(f"partner_relay: {exc}") from None
         source = f"/{partner}/interactions"

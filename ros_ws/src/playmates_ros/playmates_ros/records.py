@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from playmates.records import fields
 from playmates_ros.ros import get_message
 
 Interaction = get_message("playmates_msgs/msg/Interaction")
@@ -23,8 +24,9 @@ def record_from_msg(msg: Any) -> dict[str, Any]:
     record: dict[str, Any] = {key: getattr(msg, key) for key in _PLAIN}
     record["sequence"] = int(record["sequence"])
     record["sound"] = bool(record["sound"])
-    record["context"] = {kv.key: kv.value for kv in msg.context}
-    record["parameters"] = {kv.key: kv.value for kv in msg.parameters}
+    # A key given twice stays a list of pairs, which the relay and the journal refuse by name.
+    record["context"] = fields((kv.key, kv.value) for kv in msg.context)
+    record["parameters"] = fields((kv.key, kv.value) for kv in msg.parameters)
     level = float(msg.sound_level)
     record["sound_level"] = None if math.isnan(level) else level
     record["stamp"] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
