@@ -1,11 +1,14 @@
 """Reading rosbag2 bags (MCAP storage): rosbags' reader, and a salvage path for damaged files.
 
-An intact bag is read with ``rosbags.rosbag2.Reader``. A recorder that was killed (power cut,
-SIGKILL) leaves an MCAP file without its summary and footer, and maybe no metadata.yaml; rosbags
-refuses such a file, so :class:`BagReader` then streams the file record by record with the
-``mcap`` package's StreamReader and keeps every complete chunk before the damage, with a warning
-that says how much was kept. Anything that cannot be read at all is a :class:`BagError` naming the
-file and the problem.
+An intact bag is read with ``rosbags.rosbag2.Reader``. Every chunk of an MCAP file is checked
+first (:mod:`playmates.bag.chunks`): a chunk damaged in the middle of a file is skipped with a
+warning that names it and what it held, every other chunk is read, and the counts shown are
+the readable ones. A recorder that was killed (power cut, SIGKILL) leaves an MCAP file without
+its summary and footer, and maybe no metadata.yaml; rosbags refuses such a file, so
+:class:`BagReader` then walks the file record by record and keeps every readable chunk, skipping
+damaged ones, with a warning that says how much was kept. metadata.yaml's counts are checked
+against the MCAP file's (a ``message_count: -7`` is reported, and the file's count shown).
+Anything that cannot be read at all is a :class:`BagError` naming the file and the problem.
 """
 
 from __future__ import annotations
@@ -18,14 +21,13 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from mcap.exceptions import McapError
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
+from mcap.records import Channel, Schema
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
 from rosbags.rosbag2.metadata import parse_qos
 
+from playmates.bag.chunks import FileCheck, StreamScan, check_file, iter_messages, stream_file
 from playmates.bag.errors import BagError
 
 METADATA = "metadata.yaml"
@@ -82,54 +84,23 @@ class BagInfo:
 # --------------------------------------------------------------------------- salvage
 
 
-@dataclass
-class _Scan:
-    """Result of streaming one MCAP file."""
-
-    schemas: dict[int, Schema] = field(default_factory=dict)
-    channels: dict[int, Channel] = field(default_factory=dict)
-    counts: dict[int, int] = field(default_factory=dict)
-    start_ns: int = 2**63 - 1
-    end_ns: int = 0
-    problem: str = ""
+_Scan = StreamScan  # what walking one MCAP file found
 
 
-def _stream_records(path: Path, scan: _Scan, want_messages: bool) -> Iterator[Message]:
-    """Every readable record of ``path`` in file order; stops at the first damaged one.
+def _stream_records(path: Path, scan: _Scan, want_messages: bool) -> Iterator[tuple[int, int, bytes]]:
+    """Every readable message of ``path`` in file order as (channel id, log time, data).
 
-    Updates ``scan`` (schemas, channels, counts, times) as it goes and sets ``scan.problem``
-    when the file ends early or a record is corrupt.
+    Damaged chunks are skipped and listed in ``scan.problems``; BagError when the file is not
+    MCAP at all.
     """
     with path.open("rb") as stream:
         head = stream.read(len(_MCAP_MAGIC))
-        if head != _MCAP_MAGIC:
-            raise BagError(
-                f"{path} is not an MCAP file (it starts with {head[:8]!r}, not the MCAP magic); "
-                "the bag's storage file is corrupted or of another format"
-            )
-        stream.seek(0)
-        reader = StreamReader(stream, record_size_limit=1 << 31)
-        try:
-            for record in reader.records:
-                if isinstance(record, Schema):
-                    scan.schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    scan.channels[record.id] = record
-                elif isinstance(record, Message):
-                    if record.channel_id not in scan.channels:
-                        continue  # a message whose channel record was lost cannot be typed
-                    scan.counts[record.channel_id] = scan.counts.get(record.channel_id, 0) + 1
-                    scan.start_ns = min(scan.start_ns, record.log_time)
-                    scan.end_ns = max(scan.end_ns, record.log_time)
-                    if want_messages:
-                        yield record
-        except (McapError, EOFError, struct.error, ValueError, IndexError, UnicodeDecodeError, MemoryError) as exc:
-            where = stream.tell()
-            size = path.stat().st_size
-            scan.problem = (
-                f"{path} is truncated or corrupted near byte {where} of {size} "
-                f"({type(exc).__name__}: {exc or 'unexpected end of file'})"
-            )
+    if head != _MCAP_MAGIC:
+        raise BagError(
+            f"{path} is not an MCAP file (it starts with {head[:8]!r}, not the MCAP magic); "
+            "the bag's storage file is corrupted or of another format"
+        )
+    yield from stream_file(path, scan, want_messages)
 
 
 def _scan_topics(scan: _Scan) -> list[TopicRecord]:
@@ -139,8 +110,8 @@ def _scan_topics(scan: _Scan) -> list[TopicRecord]:
         qos_text = channel.metadata.get("offered_qos_profiles", "")
         try:
             qos = parse_qos(qos_text) if qos_text else []
-        except ReaderError:
-            qos = []
+        except (ReaderError, KeyError, TypeError, ValueError, AttributeError, yaml.YAMLError):
+            qos = []  # a garbled QoS text: the player then uses its default profile
         topics.append(
             TopicRecord(
                 name=channel.topic,
@@ -210,6 +181,34 @@ def _metadata_topics(info: dict[str, Any], meta: Path) -> dict[str, TopicRecord]
     return topics
 
 
+def _metadata_count_problems(meta: dict[str, Any] | None, path: Path, stated: dict[str, int] | None) -> list[str]:
+    """Warnings for metadata.yaml counts that are not counts, or not the MCAP file's counts."""
+    if meta is None:
+        return []
+    where = path / METADATA
+    fix = f"the counts shown are the MCAP file's; `playmates bag reindex {path}` rewrites {METADATA}"
+    problems = []
+
+    def bad(value: Any) -> bool:
+        return isinstance(value, bool) or not isinstance(value, int) or value < 0
+
+    total = meta.get("message_count")
+    holds = f"; the MCAP file holds {sum(stated.values())}" if stated is not None else ""
+    if "message_count" in meta and bad(total):
+        problems.append(f"{where}: message_count {total!r} is not a count of messages{holds}; {fix}")
+    elif stated is not None and isinstance(total, int) and total != sum(stated.values()):
+        problems.append(f"{where}: message_count {total} differs from the MCAP file's {sum(stated.values())}; {fix}")
+    for item in meta.get("topics_with_message_count") or []:
+        if not isinstance(item, dict) or not isinstance(item.get("topic_metadata"), dict):
+            continue
+        name, count = item["topic_metadata"].get("name"), item.get("message_count", 0)
+        if bad(count):
+            problems.append(f"{where}: topic {name} has message_count {count!r}, not a count of messages; {fix}")
+        elif stated is not None and name in stated and count != stated[name]:
+            problems.append(f"{where}: topic {name} has message_count {count}, the MCAP file {stated[name]}; {fix}")
+    return problems
+
+
 # --------------------------------------------------------------------------- the reader
 
 
@@ -221,6 +220,8 @@ class BagReader:
         self._reader: Reader | None = None
         self._salvage_files: list[Path] = []
         self._salvage_scans: dict[Path, _Scan] = {}
+        self._salvage_checks: dict[Path, FileCheck] = {}
+        self._checks: list[FileCheck] = []  # set when damaged chunks are read around
         self.info = self._open()
 
     def __enter__(self) -> BagReader:
@@ -266,8 +267,8 @@ class BagReader:
                 for c in reader.connections
             ]
             count = reader.message_count
-            return BagInfo(path, [path], "mcap", "", reader.start_time if count else 0,
-                           reader.end_time - 1 if count else 0, count, topics)  # fmt: skip
+            return self._checked(BagInfo(path, [path], "mcap", "", reader.start_time if count else 0,
+                                         reader.end_time - 1 if count else 0, count, topics), None)  # fmt: skip
         meta = path / METADATA
         if not meta.exists():
             files = sorted(path.glob("*.mcap"))
@@ -294,7 +295,7 @@ class BagReader:
             record.count = conn.msgcount
             topics.append(record)
         count = reader.message_count
-        return BagInfo(
+        return self._checked(BagInfo(
             path=path,
             files=files,
             storage_id=str(info["storage_identifier"]),
@@ -303,7 +304,46 @@ class BagReader:
             end_ns=reader.end_time - 1 if count else 0,
             message_count=count,
             topics=topics,
-        )
+        ), info)
+
+    def _checked(self, info: BagInfo, meta: dict[str, Any] | None) -> BagInfo:
+        """Check every chunk of the MCAP files: skip damaged ones, show the files' own counts."""
+        if info.storage_id != "mcap":
+            info.warnings += _metadata_count_problems(meta, info.path, None)
+            return info
+        checks = [check_file(file) for file in info.files]
+        if any(check is None for check in checks):
+            info.warnings += _metadata_count_problems(meta, info.path, None)
+            return info
+        stated: dict[str, int] = {}
+        readable: dict[str, int] = {}
+        for check in checks:
+            for cid, channel in check.channels.items():
+                stated[channel.topic] = stated.get(channel.topic, 0) + check.stated_counts.get(cid, 0)
+                readable[channel.topic] = readable.get(channel.topic, 0) + check.counts.get(cid, 0)
+        info.warnings += _metadata_count_problems(meta, info.path, stated)
+        for topic in info.topics:
+            topic.count = readable.get(topic.name, 0)
+        info.message_count = sum(readable.values())
+        bad = [(check, problem) for check in checks for problem in check.bad]
+        if not bad:
+            return info
+        kept, total = info.message_count, sum(stated.values())
+        info.warnings = [
+            f"{info.path}: {len(bad)} corrupted chunk(s) skipped; kept {kept} of {total} message(s); "
+            f"`playmates bag reindex {info.path}` rewrites the bag without them",
+            *(problem.describe(check.topics) for check, problem in bad),
+            *info.warnings,
+        ]
+        good = [check for check in checks if check.counts]
+        info.start_ns = min((c.start_ns for c in good), default=0)
+        info.end_ns = max((c.end_ns for c in good), default=0)
+        self._checks = checks
+        if self._reader is not None:
+            with suppress(Exception):
+                self._reader.close()
+            self._reader = None
+        return info
 
     def _salvage(self, path: Path, files: list[Path], info: dict[str, Any] | None, why: str) -> BagInfo:
         warnings = []
@@ -312,12 +352,21 @@ class BagReader:
         for file in files:
             if not file.exists() or file.stat().st_size == 0:
                 raise BagError(f"{file} is empty or missing: the bag holds no data")
-            scan = _Scan()
-            for _ in _stream_records(file, scan, want_messages=False):
-                pass
+            with file.open("rb") as stream:
+                is_mcap = stream.read(len(_MCAP_MAGIC)) == _MCAP_MAGIC
+            check = check_file(file) if is_mcap else None
+            if check is not None:
+                # The MCAP summary is intact (only metadata.yaml is gone): read chunk by chunk with
+                # its schemas and channels, so a damaged first chunk does not untype the rest.
+                self._salvage_checks[file] = check
+                scan = _Scan(check.schemas, check.channels, check.counts, check.start_ns, check.end_ns,
+                             [p.describe(check.topics) for p in check.bad])
+            else:
+                scan = _Scan()
+                for _ in _stream_records(file, scan, want_messages=False):
+                    pass
             self._salvage_scans[file] = scan
-            if scan.problem:
-                warnings.append(scan.problem)
+            warnings.extend(scan.problems)
             for topic in _scan_topics(scan):
                 if topic.name in topics:
                     topics[topic.name].count += topic.count
@@ -356,6 +405,13 @@ class BagReader:
 
     def messages(self, topics: set[str] | None = None, start_ns: int | None = None) -> Iterator[tuple[str, int, bytes]]:
         """``(topic, timestamp_ns, cdr_bytes)`` in time order (file order for a salvaged bag)."""
+        if self._checks:
+            for check in self._checks:
+                names = check.topics
+                ids = None if topics is None else {cid for cid, name in names.items() if name in topics}
+                for channel_id, log_time, data in iter_messages(check, ids, start_ns):
+                    yield names[channel_id], log_time, data
+            return
         if self._reader is not None:
             conns = [c for c in self._reader.connections if topics is None or c.topic in topics]
             if not conns:
@@ -367,8 +423,15 @@ class BagReader:
                 raise BagError(f"{self.info.files[0]}: corrupted data while reading messages: {exc}") from None
             return
         for file in self._salvage_files:
+            if file in self._salvage_checks:
+                check = self._salvage_checks[file]
+                names = check.topics
+                ids = None if topics is None else {cid for cid, name in names.items() if name in topics}
+                for channel_id, log_time, data in iter_messages(check, ids, start_ns):
+                    yield names[channel_id], log_time, data
+                continue
             scan = _Scan()
-            for record in _stream_records(file, scan, want_messages=True):
-                topic = scan.channels[record.channel_id].topic
-                if (topics is None or topic in topics) and (start_ns is None or record.log_time >= start_ns):
-                    yield topic, record.log_time, bytes(record.data)
+            for channel_id, log_time, data in _stream_records(file, scan, want_messages=True):
+                topic = scan.channels[channel_id].topic
+                if (topics is None or topic in topics) and (start_ns is None or log_time >= start_ns):
+                    yield topic, log_time, bytes(data)
