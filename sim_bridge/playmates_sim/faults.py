@@ -22,6 +22,7 @@ playmates_sim.camera and .microphone; servo faults are handed to the virtual ser
 from __future__ import annotations
 
 import logging
+import math
 import random
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -69,6 +70,8 @@ class Fault:
 
 
 def _fault_from_mapping(raw: dict[str, Any], where: str, robots: tuple[str, ...]) -> Fault:
+    if not isinstance(raw, dict):
+        raise SimError(f"{where} must be a mapping with kind, robot, at, ...; got {raw!r}")
     unknown = set(raw) - _FIELDS
     if unknown:
         raise SimError(f"{where} has unknown keys {sorted(unknown)}; allowed: {', '.join(sorted(_FIELDS))}")
@@ -85,6 +88,8 @@ def _fault_from_mapping(raw: dict[str, Any], where: str, robots: tuple[str, ...]
                 kwargs[key] = float(raw[key])
             except (TypeError, ValueError):
                 raise SimError(f"{where}.{key} must be a number, got {raw[key]!r}") from None
+            if not math.isfinite(kwargs[key]):
+                raise SimError(f"{where}.{key} must be a finite number, got {raw[key]!r}")
     if kwargs.get("at", 0.0) < 0 or kwargs.get("duration", 0.0) < 0:
         raise SimError(f"{where}: at and duration must not be negative")
     if not 0.0 <= kwargs.get("probability", 1.0) <= 1.0:
@@ -93,6 +98,8 @@ def _fault_from_mapping(raw: dict[str, Any], where: str, robots: tuple[str, ...]
         if "servo" not in raw:
             raise SimError(f"{where}: a {kind} fault needs servo: <id or joint name>")
         servo = raw["servo"]
+        if isinstance(servo, bool) or not isinstance(servo, (int, str)) or servo in ("", None):
+            raise SimError(f"{where}.servo must be a servo id or a joint name, got {servo!r}")
         kwargs["servo"] = int(servo) if isinstance(servo, int) or str(servo).isdigit() else str(servo)
     return Fault(kind=kind, robot=robot, **kwargs)
 

@@ -119,6 +119,8 @@ def read_yaml(path: Path, kind: str) -> dict[str, Any]:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise SimError(f"cannot read {kind} {path}: {exc.strerror}") from exc
+    except UnicodeDecodeError as exc:
+        raise SimError(f"{kind} {path} is not a text file ({exc})") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
@@ -142,6 +144,9 @@ def _pair(value: Any, where: str, n: int) -> list[float]:
 
 def parse_layout(data: dict[str, Any], source: str = "<memory>") -> Layout:
     """Validate a layout mapping and build the Layout; errors name the file and the key."""
+    unknown = set(map(str, data)) - {"objects", "sizes", "robots", "description"}
+    if unknown:
+        raise SimError(f"{source} has unknown keys {sorted(unknown)}; allowed: description, objects, robots, sizes")
     sizes_raw = data.get("sizes", {"small": 0.06, "medium": 0.09, "large": 0.12})
     if not isinstance(sizes_raw, dict):
         raise SimError(f"{source}: 'sizes' must map a size class to a diameter in metres")
@@ -204,6 +209,9 @@ def parse_layout(data: dict[str, Any], source: str = "<memory>") -> Layout:
     for name, robot in robots.items():
         if not isinstance(robot, dict) or "home" not in robot:
             raise SimError(f"{source}: robots.{name} needs home: [x, y, yaw]")
+        if set(robot) != {"home"}:
+            raise SimError(f"{source}: robots.{name} has unknown keys {sorted(map(str, set(robot) - {'home'}))}; "
+                           "a robot has home only")
         x, y, yaw = _pair(robot["home"], f"{source}: robots.{name}.home", 3)
         homes[str(name)] = Pose(x, y, yaw)
     return Layout(tuple(objects), homes, source, sizes)

@@ -67,7 +67,10 @@ def parse_setting(
         if key not in data:
             raise SimError(f"setting {source} has no {key!r}; add it ('all', 'none' or conditions)")
     if layout is None:
-        layout = load_layout(data.get("layout", "playground"))
+        name_of_layout = data.get("layout", "playground")
+        if not isinstance(name_of_layout, str) or not name_of_layout:
+            raise SimError(f"setting {source}: 'layout' must name a layout file, got {name_of_layout!r}")
+        layout = load_layout(name_of_layout)
 
     nominals = {k: dict(v) for k, v in (table_nominals(table) if table else DEFAULT_NOMINALS).items()}
     override = data.get("actions", {})

@@ -910,20 +910,30 @@ class Behaviour:
                     f"session file {where} is of {key} {saved.get(key)!r}, not {mine!r}: remove it to start "
                     "a new session, or point 'state_file' elsewhere"
                 )
+        def count(key: str, default: Any = ...) -> int:
+            value = saved[key] if default is ... else saved.get(key, default)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"{key!r}: {value!r} is not a count")
+            return value
+
         try:
-            self.sequence = int(saved["sequence"])
-            self.completed = int(saved["completed"])
-            self.skipped = int(saved["skipped"])
+            self.sequence = count("sequence")
+            self.completed = count("completed")
+            self.skipped = count("skipped")
+            for record in saved["unacked"]:
+                check_record(record, robot=self.settings.robot)
             self.unacked = {int(r["sequence"]): dict(r) for r in saved["unacked"]}
             self.pending_update = saved["pending_update"]
-            self.last_partner_sequence = int(saved["last_partner_sequence"])
+            self.last_partner_sequence = count("last_partner_sequence")
             self.awaiting = saved["awaiting"]
-            self.handed_for = int(saved.get("handed_for", 0))
-            self.next_action_id = int(saved["next_action_id"])
+            if self.awaiting is not None and (isinstance(self.awaiting, bool) or not isinstance(self.awaiting, int)):
+                raise ValueError(f"'awaiting': {self.awaiting!r} is not a sequence")
+            self.handed_for = count("handed_for", 0)
+            self.next_action_id = count("next_action_id")
             if self.turns is not None and saved["turn"] is not None:
                 self.turns.restore(saved["turn"])
             self.role.restore(saved["role_state"])
-        except (KeyError, TypeError, ValueError) as exc:
+        except (KeyError, TypeError, ValueError, OverflowError, AttributeError, IndexError, RecordError) as exc:
             raise BehaviourError(f"session file {where} lacks or mangles {exc}; remove it to start anew") from exc
 
     # ---- plumbing ------------------------------------------------------------------------

@@ -57,6 +57,11 @@ class Playground:
         return self.homes[robot]
 
 
+#: The keys of a layout file and of one of its objects (``sizes`` and ``diameter`` are the world's).
+LAYOUT_KEYS = ("objects", "sizes", "robots")
+OBJECT_KEYS = ("id", "colour", "size", "shape", "position", "diameter")
+
+
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise BehaviourError(f"{where} must be a finite number, got {value!r}")
@@ -67,6 +72,10 @@ def parse_playground(data: Any, source: str = "<memory>") -> Playground:
     """Validate a layout mapping; errors name the file and the key to fix."""
     if not isinstance(data, dict):
         raise BehaviourError(f"layout {source} must be a mapping with 'objects' and 'robots'")
+    unknown = sorted(str(k) for k in data if k not in LAYOUT_KEYS)
+    if unknown:
+        raise BehaviourError(f"layout {source}: unknown key(s) {', '.join(unknown)}; a layout has "
+                             f"{', '.join(LAYOUT_KEYS)}")
     objects = data.get("objects")
     if not isinstance(objects, list) or not objects:
         raise BehaviourError(f"layout {source}: 'objects' must be a non-empty list")
@@ -75,10 +84,16 @@ def parse_playground(data: Any, source: str = "<memory>") -> Playground:
         where = f"layout {source}: objects[{i}]"
         if not isinstance(raw, dict):
             raise BehaviourError(f"{where} must be a mapping with id, colour, size, position")
+        unknown = sorted(str(k) for k in raw if k not in OBJECT_KEYS)
+        if unknown:
+            raise BehaviourError(f"{where} has unknown key(s) {', '.join(unknown)}; an object has "
+                                 f"{', '.join(OBJECT_KEYS)}")
         features = {k: raw[k] for k in ("colour", "size", "shape") if k in raw}
         if not {"colour", "size"} <= set(features) or not all(isinstance(v, str) for v in features.values()):
             raise BehaviourError(f"{where} needs string 'colour' and 'size'")
         object_id = raw.get("id") or "-".join(features[k] for k in ("size", "colour", "shape") if k in features)
+        if not isinstance(object_id, str):
+            raise BehaviourError(f"{where}.id must be text, got {object_id!r}")
         position = raw.get("position")
         if not isinstance(position, (list, tuple)) or len(position) != 2:
             raise BehaviourError(f"{where}.position must be [x, y] in metres, got {position!r}")
@@ -91,6 +106,9 @@ def parse_playground(data: Any, source: str = "<memory>") -> Playground:
         raise BehaviourError(f"layout {source}: 'robots' must map robot names to {{home: [x, y, yaw]}}")
     homes: dict[str, Pose2D] = {}
     for name, robot in robots.items():
+        if isinstance(robot, dict) and set(robot) - {"home"}:
+            raise BehaviourError(f"layout {source}: robots.{name} has unknown key(s) "
+                                 f"{', '.join(sorted(map(str, set(robot) - {'home'})))}; a robot has home")
         home = robot.get("home") if isinstance(robot, dict) else None
         if not isinstance(home, (list, tuple)) or len(home) != 3:
             raise BehaviourError(f"layout {source}: robots.{name}.home must be [x, y, yaw], got {home!r}")
@@ -112,6 +130,8 @@ def load_playground(name_or_path: str | Path = "playground") -> Playground:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise BehaviourError(f"cannot read layout {path}: {exc.strerror}") from exc
+    except UnicodeDecodeError as exc:
+        raise BehaviourError(f"layout {path} is not a text file ({exc})") from None
     except yaml.YAMLError as exc:
         raise BehaviourError(f"layout {path} is not valid YAML: {exc}") from exc
     return parse_playground(data, str(path))

@@ -12,6 +12,27 @@ from playmates.dynamixel.protocol import error_names
 from playmates.dynamixel.robot import BAUD_RATES, load_robot
 
 
+def servo_id(text: str) -> int:
+    """An argparse type: a servo id 0..253 (254 is the broadcast id, which never answers)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a servo id (a whole number 0..253)") from None
+    if not 0 <= value <= 253:
+        raise argparse.ArgumentTypeError(f"id {value} is out of range 0..253 (254 is broadcast)")
+    return value
+
+
+def _retries(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 0 <= value <= 10:
+        raise argparse.ArgumentTypeError(f"{value} must be 0..10 (nothing is retried forever)")
+    return value
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "dynamixel",
@@ -26,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         p.add_argument("--baud", help="baud rate (default: the robot's, else 1000000); scan also takes "
                        "a list '1000000,57600' or 'all'")
         p.add_argument("--robot", help="robot name or yaml (hw/<robot>.yaml) for port, baud and names")
-        p.add_argument("--retries", type=int, default=1, help="retries per transaction (default 1)")
+        p.add_argument("--retries", type=_retries, default=1, help="retries per transaction, 0..10 (default 1)")
 
     scan = sub.add_parser("scan", help="ping ids and list the servos that answer",
                           description="Ping every id in --ids (default: the robot's ids, else 0..253). "
@@ -38,19 +59,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     ping = sub.add_parser("ping", help="ping one servo and print its model number")
     common(ping)
-    ping.add_argument("id", type=int)
+    ping.add_argument("id", type=servo_id, help="servo id, 0..253")
     ping.set_defaults(func=_ping)
 
     read = sub.add_parser("read", help="read control table items of one servo",
                           description=f"Items: {', '.join(AX12A.names)}.")
     common(read)
-    read.add_argument("id", type=int)
+    read.add_argument("id", type=servo_id, help="servo id, 0..253")
     read.add_argument("items", nargs="*", help="item names (default: all)")
     read.set_defaults(func=_read)
 
     write = sub.add_parser("write", help="write one control table item of one servo")
     common(write)
-    write.add_argument("id", type=int)
+    write.add_argument("id", type=servo_id, help="servo id, 0..253")
     write.add_argument("item", choices=AX12A.names, metavar="ITEM")
     write.add_argument("value", type=int)
     write.set_defaults(func=_write)
@@ -90,11 +111,19 @@ def _parse_ids(text: str) -> list[int]:
     ids: list[int] = []
     for part in text.split(","):
         part = part.strip()
-        if "-" in part:
-            a, b = part.split("-", 1)
-            ids.extend(range(int(a), int(b) + 1))
-        elif part:
-            ids.append(int(part))
+        try:
+            if "-" in part:
+                a, b = part.split("-", 1)
+                if int(a) > int(b):
+                    raise DynamixelError(f"--ids {text!r}: the range {part!r} runs backwards; write it low-high")
+                ids.extend(range(int(a), int(b) + 1))
+            elif part:
+                ids.append(int(part))
+        except ValueError:
+            raise DynamixelError(f"--ids {text!r}: {part!r} is not an id or a range; give ids like '1-10' "
+                                 "or '1,2,5' (0..253)") from None
+    if not ids:
+        raise DynamixelError(f"--ids {text!r} names no id; give ids like '1-10' or '1,2,5' (0..253)")
     bad = [i for i in ids if not 0 <= i <= 253]
     if bad:
         raise DynamixelError(f"ids {bad} are out of range 0..253")

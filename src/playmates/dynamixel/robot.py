@@ -8,6 +8,7 @@ raises one DynamixelError that lists every problem with its yaml path.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -144,13 +145,75 @@ def load_robot(robot: str | Path) -> RobotDescription:
     """Load and validate a robot description by name ('jimmy') or path."""
     path = robot_path(robot)
     try:
-        raw = yaml.safe_load(path.read_text())
+        raw = yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         known = sorted(p.stem for p in HW_DIR.glob("*.yaml") if p.stem != "playground")
         raise DynamixelError(f"robot description {path} does not exist; robots in {HW_DIR}: {', '.join(known)}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DynamixelError(f"robot description {path} cannot be read as text: {exc}") from None
     except yaml.YAMLError as exc:
         raise DynamixelError(f"robot description {path} is not valid yaml: {exc}") from None
     return parse_robot(raw, path)
+
+
+#: Any mapping key is allowed here (pose names, action value names, arm sides).
+_ANY = "*"
+#: The keys a robot description may have, section by section: a set lists leaf keys, a dict
+#: nests, ``_ANY`` allows any key (the value is checked elsewhere). A key not here is a typo
+#: or a setting nothing reads, and either way the user should hear of it.
+SCHEMA: dict[str, Any] = {
+    "robot": None,
+    "bus": {"port", "baudrate", "latency_ms", "retries", "return_delay_us", "status_return_level"},
+    "servo_defaults": {"compliance_margin", "compliance_slope", "torque_limit", "punch"},
+    "joints": [{"name", "id", "direction", "offset", "min", "max"}],
+    "wheels": {"left_wheel": {"id", "direction"}, "right_wheel": {"id", "direction"},
+               "radius": None, "track": None, "max_speed": None, "cmd_vel_timeout": None},
+    "geometry": {"base_front": None, "upper_arm": None, "forearm": None,
+                 "arms": {_ANY: {"shoulder", "pitch", "roll", "elbow"}}, "camera": {"joint", "position"}},
+    "poses": _ANY,
+    "actions": {"distance": {"close", "middle", "far"}, "pose_speed": None, "tolerance": None,
+                "poke": {"arm": None, "joint": None, "ready": _ANY, "sweep": None, "speed": _ANY},
+                "grasp": {"open": _ANY, "speed": None, "hold": None, "width": _ANY},
+                "neck": {"joint", "speed"}, "torso": {"joint", "speed"}},
+    "faults": {"recovery", "cooldown", "max_recoveries", "unresponsive_after", "reprobe_interval",
+               "action_timeout_margin"},
+}
+
+
+def _unknown_keys(value: Any, schema: Any, where: str, out: list[str]) -> None:
+    """Every mapping key of ``value`` that ``schema`` does not allow, as a yaml path."""
+    if schema is None or schema == _ANY:
+        return
+    if isinstance(schema, list):
+        if isinstance(value, list):
+            for i, item in enumerate(value):
+                _unknown_keys(item, schema[0], f"{where}[{i}]", out)
+        return
+    if not isinstance(value, dict):
+        return
+    allowed = schema if isinstance(schema, (set, frozenset)) else set(schema)
+    for key, item in value.items():
+        path = f"{where}.{key}" if where else str(key)
+        if _ANY in allowed:
+            sub = schema[_ANY] if isinstance(schema, dict) else None
+        elif key in allowed:
+            sub = schema[key] if isinstance(schema, dict) else None
+        else:
+            out.append(f"{path}: unknown key (known here: {', '.join(sorted(allowed))})")
+            continue
+        _unknown_keys(item, sub, path, out)
+
+
+def _non_finite(value: Any, where: str, out: list[str]) -> None:
+    """Every nan or inf in ``value``, as a yaml path: yaml's .nan passes every comparison."""
+    if isinstance(value, float) and not math.isfinite(value):
+        out.append(f"{where}: {value} is not a finite number")
+    elif isinstance(value, dict):
+        for key, item in value.items():
+            _non_finite(item, f"{where}.{key}" if where else str(key), out)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            _non_finite(item, f"{where}[{i}]", out)
 
 
 class _Checker:
@@ -189,6 +252,14 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
     c = _Checker(path)
     if not isinstance(raw, dict):
         raise DynamixelError(f"robot description {path} must be a mapping (robot:, bus:, joints:, ...)")
+    early: list[str] = []
+    _non_finite(raw, "", early)
+    _unknown_keys(raw, SCHEMA, "", early)
+    if early:
+        # Reported before anything else: a nan would slip past every range check below.
+        raise DynamixelError(
+            f"robot description {path} has {len(early)} problem(s):\n  " + "\n  ".join(early)
+        )
     name = c.get(raw, "robot", "", str) or path.stem
     bus = c.get(raw, "bus", "", dict) or {}
     c.get(bus, "port", "bus", str)
@@ -208,8 +279,12 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
         c.fail("bus.status_return_level", f"{srl} must be 1 or 2 (0 would hide every read)")
     servo_defaults = c.get(raw, "servo_defaults", "", dict, default={}) or {}
     tl = servo_defaults.get("torque_limit", 1.0)
-    if not isinstance(tl, (int, float)) or not 0 < tl <= 1:
+    if isinstance(tl, bool) or not isinstance(tl, (int, float)) or not 0 < tl <= 1:
         c.fail("servo_defaults.torque_limit", f"{tl!r} must be a fraction in (0, 1]")
+    for key in ("compliance_margin", "compliance_slope", "punch"):
+        value = c.get(servo_defaults, key, "servo_defaults", int, default=None)
+        if value is not None and not 0 <= value <= 1023:
+            c.fail(f"servo_defaults.{key}", f"{value} must be a register value 0..1023")
 
     joints: list[JointSpec] = []
     seen_ids: dict[int, str] = {}
@@ -317,7 +392,7 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
     pj = c.get(poke, "joint", "actions.poke", str)
     if pj is not None and pj not in names:
         c.fail("actions.poke.joint", f"{pj!r} is not a joint")
-    if poke.get("arm") not in arms:
+    if not isinstance(poke.get("arm"), str) or poke.get("arm") not in arms:
         c.fail("actions.poke.arm", f"{poke.get('arm')!r} must be an arm of geometry.arms")
     check_pose(poke.get("ready", {}), "actions.poke.ready")
     sweep = c.get(poke, "sweep", "actions.poke", list)
@@ -332,7 +407,7 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
         if not isinstance(s, (int, float)) or not 0 < s <= 6.5:
             c.fail(f"actions.poke.speed.{v}", f"{s!r} must be in (0, 6.5] rad/s (the AX-12A's top speed)")
     grasp = c.get(actions, "grasp", "actions", dict) or {}
-    check_pose(grasp.get("open", {}), "actions.grasp.open")
+    check_pose(c.get(grasp, "open", "actions.grasp", dict) or {}, "actions.grasp.open")
     c.positive(grasp, "speed", "actions.grasp")
     c.get(grasp, "hold", "actions.grasp", default=0.5)
     for v, wdt in (c.get(grasp, "width", "actions.grasp", dict) or {}).items():
@@ -347,8 +422,18 @@ def parse_robot(raw: Any, path: Path) -> RobotDescription:
 
     faults = c.get(raw, "faults", "", dict, default={}) or {}
     policy = faults.get("recovery", "reenable")
-    if policy not in RECOVERY_POLICIES:
+    if not isinstance(policy, str) or policy not in RECOVERY_POLICIES:
         c.fail("faults.recovery", f"{policy!r} must be one of {', '.join(RECOVERY_POLICIES)}")
+    for key, kind, low in (("cooldown", (int, float), 0), ("reprobe_interval", (int, float), 0),
+                           ("action_timeout_margin", (int, float), 0), ("max_recoveries", int, 0),
+                           ("unresponsive_after", int, 1)):
+        value = c.get(faults, key, "faults", kind, default=None)
+        if value is not None and value < low:
+            c.fail(f"faults.{key}", f"{value} must be at least {low}")
+    if c.problems:
+        raise DynamixelError(
+            f"robot description {path} has {len(c.problems)} problem(s):\n  " + "\n  ".join(c.problems)
+        )
     faults = {
         "recovery": policy,
         "cooldown": float(faults.get("cooldown", 2.0)),

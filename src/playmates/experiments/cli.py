@@ -10,7 +10,9 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 from playmates.domain import DomainError
@@ -82,6 +84,26 @@ def _print_tables(study, out) -> None:
           f"t = {t['t']:.2f}, p = {t['p']:.3g} {t['stars']}\n")
 
 
+def _check_out(out: Path) -> None:
+    """Make ``out`` and prove it writable before hours of computing, not after (DomainError)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DomainError(f"cannot create --out folder {out}: {exc}") from None
+    try:
+        with tempfile.NamedTemporaryFile(dir=out, prefix=".playmates-write-test-"):
+            pass
+    except OSError as exc:
+        raise DomainError(f"--out folder {out} is not writable ({exc.strerror}); nothing was computed. "
+                          "Make it writable or choose another with --out") from None
+    ours = {"results.json", "claims.txt", "claims.json"}
+    stuck = [p.name for p in out.iterdir()
+             if (p.name in ours or p.suffix == ".png") and p.is_file() and not os.access(p, os.W_OK)]
+    if stuck:
+        raise DomainError(f"--out folder {out} holds read-only file(s) that would be overwritten: "
+                          f"{', '.join(sorted(stuck))}; nothing was computed")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run one subcommand of ``playmates experiment``."""
     from playmates.experiments import claims, plots
@@ -92,10 +114,7 @@ def run(args: argparse.Namespace) -> int:
     experiments = suite.ALIASES.get(name, (name,))
     variants = _variants(args.variant)
     out: Path = args.out
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise DomainError(f"cannot create --out folder {out}: {exc}") from None
+    _check_out(out)
     study = Study(experiments, variants, args.reps, args.seed, args.processes,
                   progress=not args.no_progress, partner_in_training=args.partner_data)
     log.info("%s: %d conditions x %d repetitions, reading(s) %s", name,

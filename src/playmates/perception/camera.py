@@ -177,18 +177,46 @@ def _section(path: Path, data: Mapping[str, Any], key: str) -> Mapping[str, Any]
     return value
 
 
+#: The keys of a camera file, section by section (None: a leaf).
+CAMERA_KEYS: dict[str, Any] = {
+    "camera": {"resolution": {"width": None, "height": None},
+               "intrinsics": {"fx": None, "fy": None, "cx": None, "cy": None},
+               "distortion": None, "fps": None},
+    "mounting": {"neck_axis": {"x": None, "z": None}, "camera_offset": {"forward": None, "up": None},
+                 "base_front": None},
+    "neck": {"joint": None, "default": None, "limits": None},
+}
+
+
+def _unknown(path: Path, data: Mapping[str, Any], schema: Mapping[str, Any], where: str = "") -> None:
+    for key, value in data.items():
+        name = f"{where}.{key}" if where else str(key)
+        if key not in schema:
+            raise PerceptionError(f"{path}: unknown key {name!r}; known here: {', '.join(schema)}")
+        if isinstance(schema[key], Mapping) and isinstance(value, Mapping):
+            _unknown(path, value, schema[key], name)
+
+
+def _whole(path: Path, where: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
+        raise PerceptionError(f"{path}: {where} must be a positive whole number of pixels, got {value!r}")
+    return value
+
+
 def camera_from_mapping(data: Any, path: Path | str = "<camera>") -> CameraModel:
     """Build a camera model from the parsed content of a camera file, naming bad fields."""
     path = Path(path)
     if not isinstance(data, Mapping):
         raise PerceptionError(f"{path}: expected a mapping with camera:, mounting:, neck:")
+    _unknown(path, data, CAMERA_KEYS)
     cam = _section(path, data, "camera")
     mount = _section(path, data, "mounting")
     neck = data.get("neck") or {}
     res = cam.get("resolution") or {}
     intr = cam.get("intrinsics") or {}
     try:
-        width, height = int(res["width"]), int(res["height"])
+        width = _whole(path, "camera.resolution.width", res["width"])
+        height = _whole(path, "camera.resolution.height", res["height"])
         fx, fy = (_number(path, f"camera.intrinsics.{k}", intr[k]) for k in ("fx", "fy"))
         cx, cy = (_number(path, f"camera.intrinsics.{k}", intr[k]) for k in ("cx", "cy"))
         axis, offset = mount["neck_axis"], mount["camera_offset"]
@@ -201,16 +229,27 @@ def camera_from_mapping(data: Any, path: Path | str = "<camera>") -> CameraModel
         )
     except (KeyError, TypeError) as exc:
         raise PerceptionError(f"{path}: missing or malformed field {exc}; see hw/camera.yaml for the form") from None
-    distortion = tuple(_number(path, "camera.distortion[]", d) for d in cam.get("distortion", [0.0] * 5))
+    raw_distortion = cam.get("distortion", [0.0] * 5)
+    if not isinstance(raw_distortion, (list, tuple)):
+        raise PerceptionError(f"{path}: camera.distortion must be a list of 4, 5 or 8 coefficients, got {raw_distortion!r}")
+    distortion = tuple(_number(path, "camera.distortion[]", d) for d in raw_distortion)
     if len(distortion) not in (4, 5, 8):
         raise PerceptionError(f"{path}: camera.distortion needs 4, 5 or 8 coefficients, got {len(distortion)}")
+    if not isinstance(neck, Mapping):
+        raise PerceptionError(f"{path}: neck must be a mapping of joint, default, limits")
     limits = neck.get("limits", [-0.35, 1.10])
+    if not isinstance(limits, (list, tuple)) or len(limits) != 2:
+        raise PerceptionError(f"{path}: neck.limits must be [low, high] in rad, got {limits!r}")
+    joint = neck.get("joint", "neck_tilt")
+    if not isinstance(joint, str) or not joint:
+        raise PerceptionError(f"{path}: neck.joint must be a joint name, got {joint!r}")
     try:
         return CameraModel(width, height, fx, fy, cx, cy, distortion,
                            fps=_number(path, "camera.fps", cam.get("fps", 15)),
-                           neck_joint=str(neck.get("joint", "neck_tilt")),
+                           neck_joint=joint,
                            neck_default=_number(path, "neck.default", neck.get("default", 0.45)),
-                           neck_limits=(float(limits[0]), float(limits[1])), **values)
+                           neck_limits=(_number(path, "neck.limits[0]", limits[0]),
+                                        _number(path, "neck.limits[1]", limits[1])), **values)
     except PerceptionError as exc:
         raise PerceptionError(f"{path}: {exc}") from None
 
@@ -223,6 +262,8 @@ def load_camera(path: Path | str | None = None) -> CameraModel:
     except FileNotFoundError:
         raise PerceptionError(f"{path}: camera model file not found; pass the path of a camera.yaml "
                               "(the source tree has hw/camera.yaml)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PerceptionError(f"{path}: cannot be read as text ({exc})") from None
     except yaml.YAMLError as exc:
         raise PerceptionError(f"{path}: not valid YAML ({exc})") from None
     return camera_from_mapping(data, path)

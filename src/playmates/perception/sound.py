@@ -59,6 +59,10 @@ class SoundSettings:
         def bad(name: str, why: str) -> PerceptionError:
             return PerceptionError(f"sound detector: {name}={getattr(self, name)!r} {why}")
 
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise bad(f.name, "must be a finite number")
         if not isinstance(self.sample_rate, int) or self.sample_rate < 4000:
             raise bad("sample_rate", "must be an integer >= 4000 Hz")
         if not isinstance(self.block_size, int) or not 64 <= self.block_size <= 16384:
@@ -98,7 +102,8 @@ def settings_from_mapping(data: Mapping[str, Any], sample_rate: int = 16000, pat
     values = dict(data)
     band = values.pop("band", None)
     if band is not None:
-        if not (isinstance(band, (list, tuple)) and len(band) == 2):
+        if not (isinstance(band, (list, tuple)) and len(band) == 2
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in band)):
             raise PerceptionError(f"{path}: detector.band must be [low, high] in Hz, got {band!r}")
         values["band_low"], values["band_high"] = float(band[0]), float(band[1])
     known = {f.name for f in fields(SoundSettings)}
@@ -120,20 +125,60 @@ def settings_from_mapping(data: Mapping[str, Any], sample_rate: int = 16000, pat
         raise PerceptionError(f"{path}: {exc}") from None
 
 
-def load_audio_config(path: Path | str | None = None) -> tuple[dict[str, Any], SoundSettings]:
-    """Read hw/audio.yaml: the microphone section (a dict) and the detector settings."""
+#: The sections of an audio settings file and the keys of its microphone section.
+AUDIO_SECTIONS = ("microphone", "detector")
+MICROPHONE_KEYS = ("device", "sample_rate", "channels", "block_size")
+
+
+def load_audio_config(path: Path | str | None = None, *, detector_required: bool = True
+                      ) -> tuple[dict[str, Any], SoundSettings]:
+    """Read hw/audio.yaml: the microphone section (a dict) and the detector settings.
+
+    A file without a ``detector:`` section is refused (PerceptionError naming the file), not
+    read as the built-in defaults: a detector tuned for other coins or another microphone would
+    otherwise run on values nobody chose. ``detector: {}`` asks for the defaults explicitly.
+    ``detector_required=False`` (the microphone, which needs only its own section) allows it.
+    """
     path = Path(path) if path is not None else hw_path("audio.yaml")
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
     except FileNotFoundError:
         raise PerceptionError(f"{path}: audio settings file not found (the source tree has hw/audio.yaml)") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PerceptionError(f"{path}: cannot be read ({exc})") from None
     except yaml.YAMLError as exc:
         raise PerceptionError(f"{path}: not valid YAML ({exc})") from None
     if not isinstance(data, Mapping):
         raise PerceptionError(f"{path}: expected a mapping with microphone: and detector:")
-    mic = dict(data.get("microphone") or {})
+    unknown = sorted(str(k) for k in data if k not in AUDIO_SECTIONS)
+    if unknown:
+        raise PerceptionError(f"{path}: unknown section(s) {', '.join(unknown)}; an audio settings file has "
+                              f"{' and '.join(AUDIO_SECTIONS)}")
+    mic = data.get("microphone") or {}
+    if not isinstance(mic, Mapping):
+        raise PerceptionError(f"{path}: microphone: must be a mapping of {', '.join(MICROPHONE_KEYS)}")
+    unknown = sorted(str(k) for k in mic if k not in MICROPHONE_KEYS)
+    if unknown:
+        raise PerceptionError(f"{path}: unknown microphone setting(s) {', '.join(unknown)}; known: "
+                              f"{', '.join(MICROPHONE_KEYS)}")
+    for key, low in (("sample_rate", 4000), ("channels", 1), ("block_size", 16)):
+        value = mic.get(key, low)
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            raise PerceptionError(f"{path}: microphone.{key} must be a whole number >= {low}, got {value!r}")
+    device = mic.get("device", "")
+    if isinstance(device, bool) or not isinstance(device, (str, int)):
+        raise PerceptionError(f"{path}: microphone.device must be a device name or index, got {device!r}")
+    detector = data.get("detector")
+    if detector is None:
+        if detector_required:
+            raise PerceptionError(
+                f"{path}: no detector: section, so the sound detector's thresholds are unset; copy the "
+                f"detector: section of hw/audio.yaml into it (or write 'detector: {{}}' for the built-in defaults)")
+        detector = {}
+    if not isinstance(detector, Mapping):
+        raise PerceptionError(f"{path}: detector: must be a mapping of settings, got {detector!r}")
     rate = mic.get("sample_rate", 16000)
-    return mic, settings_from_mapping(data.get("detector") or {}, rate, path)
+    return dict(mic), settings_from_mapping(detector, rate, path)
 
 
 @dataclass(frozen=True)

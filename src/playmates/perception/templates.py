@@ -165,8 +165,9 @@ def template_from_mapping(name: str, entry: Mapping[str, Any], path: Path | str 
     v = _pair(path, name, "value", entry["value"])
     a = _pair(path, name, "area", entry["area"])
     display = entry.get("display", [255, 255, 255])
-    if not isinstance(display, (list, tuple)) or len(display) != 3:
-        raise PerceptionError(f"{path}: colour {name!r}: display must be [b, g, r], got {display!r}")
+    if (not isinstance(display, (list, tuple)) or len(display) != 3
+            or not all(isinstance(c, int) and not isinstance(c, bool) and 0 <= c <= 255 for c in display)):
+        raise PerceptionError(f"{path}: colour {name!r}: display must be [b, g, r], each 0..255, got {display!r}")
     try:
         return ColourTemplate(name, h[0], h[1], s[0], s[1], v[0], v[1], a[0], a[1],
                               tuple(int(c) for c in display))  # type: ignore[arg-type]
@@ -179,6 +180,10 @@ def templates_from_mapping(data: Any, path: Path | str = "<templates>") -> Templ
     path = Path(path)
     if not isinstance(data, Mapping):
         raise PerceptionError(f"{path}: expected a mapping with 'colours:'; is this a colours file?")
+    unknown = sorted(str(k) for k in data if k not in ("space", "reference_width", "sizes", "colours"))
+    if unknown:
+        raise PerceptionError(f"{path}: unknown key(s) {', '.join(unknown)}; a colours file has space, "
+                              "reference_width, sizes and colours")
     space = data.get("space", "hsv")
     if space != "hsv":
         raise PerceptionError(f"{path}: space {space!r} is not supported; use 'hsv'")
@@ -209,6 +214,8 @@ def load_templates(path: Path | str | None = None) -> Templates:
                               "(the source tree has hw/colours.yaml)") from None
     except OSError as exc:
         raise PerceptionError(f"{path}: cannot read the colour templates: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise PerceptionError(f"{path}: not a text file ({exc}); is this a colours file?") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:

@@ -30,7 +30,7 @@ class MicrophoneNode(Node):
     def __init__(self) -> None:
         super().__init__("microphone")
         audio_file = self.declare_parameter("audio_file", "").value
-        mic, _settings = load_audio_config(audio_file or None)
+        mic, _settings = load_audio_config(audio_file or None, detector_required=False)
         self.device = str(self.declare_parameter("device", str(mic.get("device", ""))).value)
         self.rate = int(self.declare_parameter("sample_rate", int(mic.get("sample_rate", 16000))).value)
         self.channels = int(self.declare_parameter("channels", int(mic.get("channels", 1))).value)
