@@ -207,8 +207,12 @@ class PartnerRelay:
             self.stats.late += 1
             raise self._refuse(record, f"it arrived after its gap was reported; the relay is at "
                                f"#{self.next_sequence} and forwards in order only")
-        self.stats.duplicates += 1  # older than what the relay remembers: a resend
-        return []
+        self.stats.rejected += 1
+        self.stats.late += 1
+        raise RelayError(
+            f"interaction {describe(record)} refused: it is older than the last {self.window} records "
+            f"forwarded (the relay is at #{self.next_sequence}), so it cannot be told from a resend; "
+            "not forwarded again", str(record.get("robot")), sequence)
 
     def _far(self, record: Record, sequence: int, now: float) -> list[Record]:
         # Refused every time it comes, resends included: none of them is forwarded (yet).

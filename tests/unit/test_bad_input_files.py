@@ -312,6 +312,8 @@ def test_experiment_into_a_read_only_folder_fails_before_computing():
         out = base / "results"
         out.mkdir()
         out.chmod(0o555)
+        (base / "mpl").mkdir(mode=0o777)
+        (base / "mpl").chmod(0o777)  # matplotlib's cache, writable by whoever runs the command
         # root writes anywhere: run the command as nobody, to whom the folder really is read-only
         drop = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if os.geteuid() == 0 else []
         env = {"PATH": "/usr/bin:/bin", "HOME": str(base), "MPLCONFIGDIR": str(base / "mpl"),

@@ -253,3 +253,14 @@ def test_bad_relay_settings_are_refused():
             PartnerRelay(PARTNER, **kwargs)
     with pytest.raises(RelayError, match="partner's robot name"):
         PartnerRelay("")
+
+
+def test_a_record_older_than_the_relay_remembers_is_named_not_dropped_silently():
+    relay = PartnerRelay(PARTNER, window=4)
+    out = []
+    for seq in range(1, 11):
+        out += relay.offer(real(seq), now=seq)
+    assert [r["sequence"] for r in out] == list(range(1, 11))
+    assert relay.offer(real(8), now=11) == []  # remembered: a resend
+    with pytest.raises(RelayError, match=r"jenny#2 refused: it is older than the last 4 records forwarded"):
+        relay.offer(real(2), now=12)
