@@ -27,11 +27,11 @@ from hypothesis import strategies as st
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.places import load_playground
 from playmates.dynamixel import DynamixelError, load_robot
+from playmates.errors import PlaymatesError
 from playmates.launch.errors import LaunchError
 from playmates.launch.graph import load_graph
-from playmates.errors import PlaymatesError
-from playmates.perception.camera import load_camera
 from playmates.perception import PerceptionError
+from playmates.perception.camera import load_camera
 from playmates.perception.sound import SoundSettings, load_audio_config
 from playmates.perception.templates import load_templates
 from playmates_sim import SimError

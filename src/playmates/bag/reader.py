@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from mcap.records import Channel, Schema
 from rosbags.interfaces import Qos
 from rosbags.rosbag2 import Reader
 from rosbags.rosbag2.errors import ReaderError
