@@ -184,7 +184,7 @@ def test_console_script_imports_and_its_main_takes_ros_args(name):
     assert module_file.is_file(), (
         f"setup.py declares the node '{name}' but {module_file.relative_to(ROOT)} does not exist: "
         "write it or drop it from NODES")
-    module = importlib.import_module(module_name)  # under the cyclonedds backend (conftest)
+    module = importlib.import_module(module_name)  # on the pip rclpy
     main = getattr(module, attr, None)
     assert callable(main), f"{module_name} has no callable {attr}"
     params = inspect.signature(main).parameters

@@ -12,6 +12,8 @@ from typing import Any
 from diagnostic_msgs.msg import KeyValue
 from playmates_msgs.msg import Interaction
 
+from playmates.records import fields
+
 #: Record keys carried one to one by Interaction fields.
 _PLAIN = ("robot", "sequence", "object_id", "action_type", "sound", "strategy", "demonstration")
 
@@ -21,8 +23,9 @@ def record_from_msg(msg: Any) -> dict[str, Any]:
     record: dict[str, Any] = {key: getattr(msg, key) for key in _PLAIN}
     record["sequence"] = int(record["sequence"])
     record["sound"] = bool(record["sound"])
-    record["context"] = {kv.key: kv.value for kv in msg.context}
-    record["parameters"] = {kv.key: kv.value for kv in msg.parameters}
+    # A key given twice stays a list of pairs, which the relay and the journal refuse by name.
+    record["context"] = fields((kv.key, kv.value) for kv in msg.context)
+    record["parameters"] = fields((kv.key, kv.value) for kv in msg.parameters)
     level = float(msg.sound_level)
     record["sound_level"] = None if math.isnan(level) else level
     record["stamp"] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
