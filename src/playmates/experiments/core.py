@@ -42,6 +42,13 @@ from playmates.learner import fit_model
 from playmates.metrics import evaluate
 from playmates.partner import PARTNER_DRAWS, PartnerBehaviour, choose_batch
 from playmates.strategies import SOCIAL, STRATEGIES, TABLE6, VARIANTS, update_batch, update_draws
+from playmates.switching import (
+    SWITCHER_CHOICES,
+    SWITCHERS,
+    UNINFORMED,
+    make_switcher,
+    update_rows,
+)
 
 __all__ = ["Condition", "ConditionResult", "run_condition", "rep_generator", "systematic",
            "get_domain", "get_environment", "METRICS"]
@@ -68,11 +75,12 @@ class Condition:
     class_weight: str | None = None
 
     def __post_init__(self) -> None:
-        if self.strategy not in STRATEGIES:
-            raise DomainError(f"unknown strategy {self.strategy!r}")
+        if self.strategy not in STRATEGIES and self.strategy not in SWITCHERS:
+            raise DomainError(f"unknown strategy {self.strategy!r}; choose one of "
+                              f"{', '.join(STRATEGIES + tuple(SWITCHERS))}")
         if self.variant not in VARIANTS:
             raise DomainError(f"unknown variant {self.variant!r}; choose {', '.join(VARIANTS)}")
-        if self.strategy in SOCIAL and self.partner is None:
+        if self.social and self.partner is None:
             raise DomainError(f"social strategy {self.strategy!r} needs a partner behaviour")
         if not self.checkpoints or min(self.checkpoints) < 1:
             raise DomainError(f"checkpoints must be positive interaction counts: {self.checkpoints}")
@@ -81,7 +89,12 @@ class Condition:
 
     @property
     def social(self) -> bool:
-        return self.strategy in SOCIAL
+        """True when the learner watches a partner: the social strategies and every switcher."""
+        return self.strategy in SOCIAL or self.strategy in SWITCHERS
+
+    @property
+    def switching(self) -> bool:
+        return self.strategy in SWITCHERS
 
     def key(self) -> int:
         """The seed key: what the random streams of this condition's repetitions depend on."""
@@ -98,7 +111,10 @@ class Condition:
 
 
 def variant_matters(strategy: str) -> bool:
-    """True if Table 6's two readings differ for ``strategy``."""
+    """True if Table 6's two readings differ for ``strategy`` (for a switcher: for a strategy
+    it may choose)."""
+    if strategy in SWITCHER_CHOICES:
+        return any(variant_matters(s) for s in SWITCHER_CHOICES[strategy])
     return strategy == "goal-directed" or "goal-partner" in TABLE6[strategy]
 
 
@@ -146,6 +162,8 @@ class ConditionResult:
     reps: range
     metrics: dict[str, dict[str, np.ndarray]]
     positives: np.ndarray  # (checkpoints, R) sound examples in the training set
+    #: switchers: ``choices`` (horizon, len(STRATEGIES)), how many repetitions had each
+    #: strategy choose each interaction (summed when blocks merge)
     extra: dict = field(default_factory=dict)
 
     def merge(self, other: "ConditionResult") -> "ConditionResult":
@@ -155,8 +173,9 @@ class ConditionResult:
             raise DomainError("repetition blocks do not join")
         metrics = {c: {m: np.concatenate([a.metrics[c][m], b.metrics[c][m]], axis=1)
                        for m in a.metrics[c]} for c in a.metrics}
+        extra = {k: a.extra[k] + b.extra[k] for k in a.extra if k in b.extra}  # counts
         return ConditionResult(a.condition, range(a.reps.start, b.reps.stop), metrics,
-                               np.concatenate([a.positives, b.positives], axis=1))
+                               np.concatenate([a.positives, b.positives], axis=1), extra)
 
 
 def simulate(cond: Condition, seed: int, reps: range) -> dict[str, np.ndarray]:
@@ -175,7 +194,11 @@ def simulate(cond: Condition, seed: int, reps: range) -> dict[str, np.ndarray]:
     if social:
         partner = PartnerBehaviour(cond.partner)
         pools = partner.check(env)
-    out = {k: np.zeros((n_reps, horizon), dtype=np.intp) for k in ("obj", "act", "pobj", "pact", "kind")}
+    out = {k: np.zeros((n_reps, horizon), dtype=np.intp)
+           for k in ("obj", "act", "pobj", "pact", "kind", "choice")}
+    switcher = make_switcher(cond.strategy, dom) if cond.switching else None
+    if switcher is not None:
+        state = switcher.start(n_reps, 2 * horizon)
     out["sound"] = np.zeros((n_reps, horizon), bool)
     out["psound"] = np.zeros((n_reps, horizon), bool)
     sal = init
@@ -192,8 +215,16 @@ def simulate(cond: Condition, seed: int, reps: range) -> dict[str, np.ndarray]:
             ps = env.truth[po, pa] != (u[:, t, c_partner + PARTNER_DRAWS] < cond.noise)
             partner_obs = (po, pa, ps)
             out["pobj"][:, t], out["pact"][:, t], out["psound"][:, t], out["kind"][:, t] = po, pa, ps, kind
-        sal = update_batch(sal, dom, cond.strategy, u[:, t, c_upd:], own=(o, a, s),
-                           partner=partner_obs, variant=cond.variant)
+        if switcher is None:
+            sal = update_batch(sal, dom, cond.strategy, u[:, t, c_upd:], own=(o, a, s),
+                               partner=partner_obs, variant=cond.variant)
+        else:
+            switcher.observe_own(state, o, a, s)
+            switcher.observe_partner(state, po, pa, ps)
+            choice = switcher.choose(state)
+            out["choice"][:, t] = choice
+            sal = update_rows(sal, dom, choice, u[:, t, c_upd:], (o, a, s), partner_obs,
+                              cond.variant)
         out["obj"][:, t], out["act"][:, t], out["sound"][:, t] = o, a, s
     return out
 
@@ -236,7 +267,21 @@ def run_condition(cond: Condition, seed: int, reps: range) -> ConditionResult:
             res = evaluate(scores, truth, thresholds[0])
             for m in METRICS:
                 metrics[clf][m][ci] = res[m]
-    return ConditionResult(cond, reps, metrics, positives)
+    extra = {}
+    if cond.switching:
+        extra["choices"] = choice_counts(episode["choice"])
+    return ConditionResult(cond, reps, metrics, positives, extra)
+
+
+def choice_counts(choice: np.ndarray) -> np.ndarray:
+    """(horizon, len(STRATEGIES)): per interaction, how many repetitions' interaction was chosen
+    by each strategy (the first by the switcher's uninformed choice; interaction t + 1 by the
+    strategy picked after step t)."""
+    reps, horizon = choice.shape
+    chose = np.concatenate([np.full((reps, 1), STRATEGIES.index(UNINFORMED)),
+                            choice[:, : horizon - 1]], axis=1)
+    return np.stack([np.bincount(chose[:, t], minlength=len(STRATEGIES))
+                     for t in range(horizon)]).astype(np.intp)
 
 
 def systematic(objects: str, actions: str, seed: int, folds: int = 20,

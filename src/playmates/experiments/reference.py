@@ -27,25 +27,29 @@ from playmates.learner import Learner
 from playmates.metrics import evaluate
 from playmates.partner import PartnerBehaviour
 from playmates.strategies import Strategy
+from playmates.switching import UNINFORMED, SwitchingStrategy
 
 __all__ = ["run_episode", "run_condition_reference"]
 
 
 def run_episode(cond: Condition, seed: int, rep: int, engine: str = "sklearn"
                 ) -> dict[str, dict[str, list[float]]]:
-    """Play repetition ``rep`` of ``cond``; return metrics[classifier][metric] per checkpoint."""
+    """Play repetition ``rep`` of ``cond``; return metrics[classifier][metric] per checkpoint
+    (and for a switcher ``["chose"]["strategy"]``: the strategy that chose each interaction)."""
     dom = get_domain(cond.domain, cond.shared_distance)
     env = get_environment(cond).with_noise(cond.noise)
     # One generator per repetition: the learner, the world and the partner draw from it in
     # the order of the steps below (core.step_draws).
     rng = rep_generator(seed, cond, rep)
-    strategy = Strategy(cond.strategy, cond.variant)
+    strategy = (SwitchingStrategy(cond.strategy, dom, cond.variant) if cond.switching
+                else Strategy(cond.strategy, cond.variant))
     partner = PartnerBehaviour(cond.partner) if cond.social else None
     learners = {c: Learner(dom, c, cond.class_weight, engine=engine) for c in cond.classifiers}
     sal = Saliencies(dom)
     strategy.initialize(sal, rng)
     out = {c: {m: [] for m in METRICS} for c in cond.classifiers}
     out["positives"] = {"svm": []}
+    out["chose"] = {"strategy": [UNINFORMED]} if cond.switching else {}
     truth = env.truth.ravel()
     for t in range(max(cond.checkpoints)):
         obj, action = sal.select(rng)
@@ -60,7 +64,9 @@ def run_episode(cond: Condition, seed: int, rep: int, engine: str = "sklearn"
             if cond.partner_in_training:
                 for lr in learners.values():
                     lr.add(seen)
-        strategy.update(sal, rng, own=own, partner=seen)
+        chosen = strategy.update(sal, rng, own=own, partner=seen)
+        if cond.switching:
+            out["chose"]["strategy"].append(chosen)
         if t + 1 in cond.checkpoints:
             for c, lr in learners.items():
                 lr.fit()
