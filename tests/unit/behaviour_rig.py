@@ -33,7 +33,7 @@ from playmates.behaviour.signals import (
 )
 from playmates.domain import physical_domain, physical_environment
 from playmates.partner import PartnerBehaviour
-from playmates.strategies import Strategy
+from playmates.switching import make_strategy
 
 PLAYGROUND = load_playground()
 IDS = [p.id for p in PLAYGROUND.places]
@@ -41,7 +41,9 @@ BASE_FRONT = 0.09
 
 
 def learner_role(strategy: str = "goal-directed", seed: int = 7) -> LearnerRole:
-    return LearnerRole(Strategy(strategy), physical_domain(), IDS, seed)
+    """A learner by a Table 6 strategy or a switcher (playmates.switching)."""
+    domain = physical_domain()
+    return LearnerRole(make_strategy(strategy, domain), domain, IDS, seed)
 
 
 def partner_role(behaviour: str = "goal-only", setting: str = "act50-obj50", seed: int = 11) -> PartnerRole:

@@ -1,10 +1,16 @@
 """The two roles bound to the learning core: a learner by its strategy, a partner by its policy.
 
 No update rule or demonstration rule is written here: the learner calls
-playmates.strategies.Strategy (Table 6) and playmates.attention.Saliencies, the partner calls
+playmates.strategies.Strategy (Table 6) or a playmates.switching.SwitchingStrategy (which picks
+a Table 6 strategy per interaction) and playmates.attention.Saliencies, the partner calls
 playmates.partner.PartnerBehaviour (Table 7, Sect. 6.2). This module only translates between
 interaction records (plain dicts) and the core's objects, and keeps the random generator whose
 state makes a restarted session continue the same random stream.
+
+A switcher updates once per step, after the partner's demonstration, from both interactions
+(the order of the simulation study): the learner's own outcome is taken in when it is decided,
+and each choice carries the strategy that made it (``switch-sides:blind-imitation``) into the
+interaction record's ``strategy``.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from playmates.behaviour.roles import Choice, Saliencies
 from playmates.domain import Domain, DomainError, Environment, Interaction
 from playmates.partner import PartnerBehaviour
 from playmates.strategies import Strategy
+from playmates.switching import SwitchingStrategy
 
 
 def interaction_of(record: Mapping[str, Any], who: str) -> Interaction:
@@ -29,8 +36,8 @@ def interaction_of(record: Mapping[str, Any], who: str) -> Interaction:
     return Interaction(str(record["object_id"]), action, bool(record["sound"]), who)
 
 
-def _choice(obj_id: str, action: Any, demonstration: str = "") -> Choice:
-    return Choice(obj_id, action.action_type, dict(action.parameters), demonstration)
+def _choice(obj_id: str, action: Any, demonstration: str = "", strategy: str = "") -> Choice:
+    return Choice(obj_id, action.action_type, dict(action.parameters), demonstration, strategy)
 
 
 def _rng_state(rng: np.random.Generator) -> dict[str, Any]:
@@ -45,11 +52,13 @@ def _restore_rng(rng: np.random.Generator, state: Any) -> None:
 
 
 class LearnerRole:
-    """A learner exploring by one strategy of Table 6."""
+    """A learner exploring by one strategy of Table 6, or by a switcher choosing among them
+    (build either with playmates.switching.make_strategy)."""
 
     kind = "learner"
 
-    def __init__(self, strategy: Strategy, domain: Domain, layout: Iterable[str], seed: int) -> None:
+    def __init__(self, strategy: Strategy | SwitchingStrategy, domain: Domain, layout: Iterable[str],
+                 seed: int) -> None:
         self.strategy = strategy
         self.domain = domain
         self.layout = list(layout)
@@ -64,7 +73,17 @@ class LearnerRole:
 
     @property
     def label(self) -> str:
+        """The configured strategy or switcher (constant over a session)."""
         return self.strategy.name
+
+    @property
+    def switching(self) -> bool:
+        return isinstance(self.strategy, SwitchingStrategy)
+
+    @property
+    def current(self) -> str:
+        """What chooses the next interaction: the strategy, or ``<switcher>:<strategy>``."""
+        return self.strategy.label if self.switching else self.strategy.name
 
     @property
     def social(self) -> bool:
@@ -72,7 +91,7 @@ class LearnerRole:
 
     def choose(self) -> Choice:
         obj, action = self.values.select(self.rng, self.layout)
-        return _choice(obj.id, action)
+        return _choice(obj.id, action, strategy=self.current)
 
     def _update(self, **interaction: Interaction) -> Saliencies:
         try:
@@ -84,6 +103,13 @@ class LearnerRole:
     def after_own(self, record: Mapping[str, Any]) -> Saliencies | None:
         # Table 6: non-social strategies update from the learner's previous interaction; the
         # social ones from the partner's, so the learner's own outcome leaves them unchanged.
+        # A switcher takes the outcome in now and updates after the partner's turn.
+        if self.switching:
+            try:
+                self.strategy.observe_own(interaction_of(record, "self"))
+            except DomainError as exc:
+                raise BehaviourError(f"cannot take in the interaction {dict(record)}: {exc}") from exc
+            return None
         if self.social:
             return None
         return self._update(own=interaction_of(record, "self"))
@@ -101,13 +127,21 @@ class LearnerRole:
         return objects, actions
 
     def state(self) -> dict[str, Any]:
-        return {"saliencies": self.values.values.tolist(), "rng": _rng_state(self.rng)}
+        out = {"saliencies": self.values.values.tolist(), "rng": _rng_state(self.rng)}
+        if self.switching:
+            out["switcher"] = self.strategy.state_json()
+        return out
 
     def restore(self, state: Mapping[str, Any]) -> None:
         try:
             self.values = CoreSaliencies(self.domain, state["saliencies"])
         except (KeyError, DomainError) as exc:
             raise BehaviourError(f"session file: bad saliencies ({exc})") from exc
+        if self.switching:
+            try:
+                self.strategy.restore_json(state["switcher"])
+            except (KeyError, TypeError, DomainError) as exc:
+                raise BehaviourError(f"session file: bad switcher state ({exc})") from exc
         _restore_rng(self.rng, state.get("rng"))
 
 

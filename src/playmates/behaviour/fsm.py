@@ -703,7 +703,7 @@ class Behaviour:
             "parameters": dict(choice.parameters),
             "sound": bool(heard),
             "sound_level": max(levels) if levels else None,
-            "strategy": self.role.label,
+            "strategy": choice.strategy or self.role.label,
             "demonstration": choice.demonstration,
             "stamp": now,
         }

@@ -21,6 +21,8 @@ class Choice:
     action_type: str  # "poke" or "grasp"
     parameters: Mapping[str, str] = field(hash=False)  # e.g. {"speed": "fast", "distance": "close"}
     demonstration: str = ""  # partner only: goal, action, object or negative
+    #: what chose it, for the record: the strategy, or ``<switcher>:<strategy>`` (learner only)
+    strategy: str = ""
 
     @property
     def primitive_parameter(self) -> str:
@@ -44,7 +46,7 @@ class Role(Protocol):
     """A learner (strategy) or a partner (demonstration policy)."""
 
     kind: str  # "learner" or "partner"
-    label: str  # the strategy or partner behaviour, written into each record
+    label: str  # the strategy, switcher or partner behaviour the role was configured with
     social: bool  # whether it takes turns with a partner
 
     def choose(self) -> Choice:
