@@ -62,6 +62,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
+from scipy.special import expit
 
 from playmates.attention import Saliencies
 from playmates.domain import Domain, DomainError, Interaction
@@ -153,10 +154,6 @@ def split_label(label: str) -> tuple[str | None, str]:
     """(switcher or None, Table 6 strategy) of a record's ``strategy`` field."""
     head, sep, tail = str(label).partition(":")
     return (head, tail) if sep else (None, head)
-
-
-def _sigmoid(x: np.ndarray) -> np.ndarray:
-    return 1.0 / (1.0 + np.exp(-x))
 
 
 @dataclass
@@ -252,22 +249,31 @@ class SoundModel:
         self.slots = np.full((domain.n_objects + domain.n_actions, width), v, dtype=np.intp)
         self.slots[: domain.n_objects, : self.object_slots.shape[1]] = self.object_slots
         self.slots[domain.n_objects:, : self.action_slots.shape[1]] = self.action_slots
+        self._mixes = [(1.0 - KIND_SLACK) * np.array(PARTNERS[k]) + KIND_SLACK / 4 for k in KINDS]
+        self._gather = self.slots.ravel()  # every item's slots in a row
+        self._spread = np.repeat(np.arange(len(self.slots)), self.slots.shape[1])  # their items
 
-    @staticmethod
-    def _logits(w: np.ndarray, b: np.ndarray, slots: np.ndarray) -> np.ndarray:
-        # Summed slot by slot, like attention.object_scores: the same rounding at any batch size.
-        total = b[:, None] + w[:, slots[:, 0]]
-        for j in range(1, slots.shape[1]):
-            total = total + w[:, slots[:, j]]
+    def _logits(self, w: np.ndarray, b_obj: np.ndarray, b_act: np.ndarray) -> np.ndarray:
+        """(R, objects + actions): f(o) then g(a). Slot sums run along one short contiguous
+        axis and the intercept comes last, the same rounding at any batch size."""
+        d = self.domain
+        total = w[:, self._gather].reshape(w.shape[0], -1, self.slots.shape[1]).sum(axis=2)
+        total[:, : d.n_objects] += b_obj[:, None]
+        total[:, d.n_objects:] += b_act[:, None]
         return total
+
+    def soundness(self, st: SwitchState) -> np.ndarray:
+        """(R, objects + actions): estimated P(sound-maker) of each object, then P(sound-producing)
+        of each action."""
+        return expit(self._logits(st.w, st.b_obj, st.b_act))
 
     def object_soundness(self, st: SwitchState) -> np.ndarray:
         """(R, n_objects): estimated probability that each object is a sound-maker."""
-        return _sigmoid(self._logits(st.w, st.b_obj, self.object_slots))
+        return self.soundness(st)[:, : self.domain.n_objects]
 
     def action_soundness(self, st: SwitchState) -> np.ndarray:
         """(R, n_actions): estimated probability that each action is sound-producing."""
-        return _sigmoid(self._logits(st.w, st.b_act, self.action_slots))
+        return self.soundness(st)[:, self.domain.n_objects:]
 
     def fit(self, st: SwitchState) -> None:
         """Refit the weights on everything perceived so far (warm start).
@@ -279,37 +285,31 @@ class SoundModel:
         if n == 0:
             return
         reps, width = st.reps, st.w.shape[1]
-        n_obj, n_act = self.domain.n_objects, self.domain.n_actions
-        items = n_obj + n_act
+        n_obj = self.domain.n_objects
+        items, per = self.slots.shape
         rows = np.arange(reps)[:, None]
-        obj, act = np.ascontiguousarray(st.obj[:, :n]), np.ascontiguousarray(st.act[:, :n])
         sound = np.concatenate([st.sound[:, :n]] * 2, axis=1)
         # Per repetition, the item (object, or n_obj + action) of each interaction's two halves.
-        item = np.concatenate([obj, n_obj + act], axis=1)
+        item = np.concatenate([st.obj[:, :n], n_obj + st.act[:, :n]], axis=1)
         item_bins = (rows * items + item).ravel()
         seen = np.bincount(item_bins, minlength=reps * items).reshape(reps, items)
-        slots = self.slots  # (items, F)
-        slot_bins = (rows[:, :, None] * width + slots[None]).reshape(-1)
-        bias_of = np.concatenate([np.zeros(n_obj, bool), np.ones(n_act, bool)])
+        slot_bins = (rows * width + self._gather[None]).ravel()
         step = self.rate / n
         w, b_obj, b_act = st.w.copy(), st.b_obj.copy(), st.b_act.copy()
         for _ in range(self.em_iterations):
             for g in range(self.gradient_steps):
-                logits = np.where(bias_of, b_act[:, None], b_obj[:, None]) + w[:, slots[:, 0]]
-                for j in range(1, slots.shape[1]):
-                    logits = logits + w[:, slots[:, j]]
-                prob = _sigmoid(logits)  # (R, items): objects' P(sound-maker), actions' P(sp)
-                if g == 0:  # E-step
-                    both = np.take_along_axis(prob, item, axis=1)
+                prob = expit(self._logits(w, b_obj, b_act))
+                if g == 0:  # E-step: E[sound-maker] of each object, E[sound-producing] of each action
+                    both = prob[rows, item]
                     p, q = both[:, :n], both[:, n:]
-                    silent = np.maximum(1.0 - p * q, 1e-12)
-                    expect = np.concatenate([p * (1.0 - q), q * (1.0 - p)], axis=1) / \
-                        np.concatenate([silent, silent], axis=1)
-                    expect = np.where(sound, 1.0, expect)
+                    pq = p * q
+                    silent = np.maximum(1.0 - pq, 1e-12)
+                    expect = np.where(sound, 1.0, np.concatenate([p - pq, q - pq], axis=1)
+                                      / np.concatenate([silent, silent], axis=1))
                     per_item = np.bincount(item_bins, weights=expect.ravel(),
                                            minlength=reps * items).reshape(reps, items)
                 residual = per_item - seen * prob  # sum over interactions of (E - P), per item
-                grad = np.bincount(slot_bins, weights=np.repeat(residual, slots.shape[1], axis=1).ravel(),
+                grad = np.bincount(slot_bins, weights=residual[:, self._spread].ravel(),
                                    minlength=reps * width).reshape(reps, width)
                 w = w + step * (grad - self.penalty * w)
                 w[:, -1] = 0.0
@@ -317,26 +317,28 @@ class SoundModel:
                 b_act = b_act + step * (residual[:, n_obj:].sum(axis=1) - self.penalty * b_act)
         st.w, st.b_obj, st.b_act = w, b_obj, b_act
 
-    def demonstrations(self, st: SwitchState) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(p, q, mask) over the perceived interactions: the model's P(sound-maker) of each
-        object, P(sound-producing) of each action, and which interactions were demonstrations."""
-        n = st.n
+    def evidence(self, st: SwitchState) -> tuple[np.ndarray, ...]:
+        """(soundness, p, q, demo): :meth:`soundness`, and over the perceived interactions the
+        P(sound-maker) of each object, P(sound-producing) of each action and which were the
+        partner's demonstrations."""
+        n, n_obj = st.n, self.domain.n_objects
         rows = np.arange(st.reps)[:, None]
-        p = self.object_soundness(st)[rows, np.ascontiguousarray(st.obj[:, :n])]
-        q = self.action_soundness(st)[rows, np.ascontiguousarray(st.act[:, :n])]
-        return p, q, np.ascontiguousarray(st.demo[:, :n])
+        sound = self.soundness(st)
+        return (sound, sound[rows, st.obj[:, :n]], sound[rows, n_obj + st.act[:, :n]],
+                np.ascontiguousarray(st.demo[:, :n]))
 
-    def sides(self, st: SwitchState) -> tuple[np.ndarray, ...]:
+    def sides(self, st: SwitchState, evidence: tuple | None = None) -> tuple[np.ndarray, ...]:
         """Per repetition: (demonstrated objects, any object, demonstrated actions, any action),
         the mean estimated probability of being a sound-maker / sound-producing."""
-        p, q, demo = self.demonstrations(st)
+        sound, p, q, demo = evidence or self.evidence(st)
+        n_obj = self.domain.n_objects
         count = np.maximum(demo.sum(axis=1), 1)
-        return ((p * demo).sum(axis=1) / count, self.object_soundness(st).mean(axis=1),
-                (q * demo).sum(axis=1) / count, self.action_soundness(st).mean(axis=1))
+        return ((p * demo).sum(axis=1) / count, sound[:, :n_obj].mean(axis=1),
+                (q * demo).sum(axis=1) / count, sound[:, n_obj:].mean(axis=1))
 
-    def kinds(self, st: SwitchState) -> np.ndarray:
+    def kinds(self, st: SwitchState, evidence: tuple | None = None) -> np.ndarray:
         """(R, len(KINDS)): posterior over the partner behaviours from the demonstrations."""
-        p, q, demo = self.demonstrations(st)
+        _, p, q, demo = evidence or self.evidence(st)
         sound = np.ascontiguousarray(st.sound[:, : st.n])
         silent = np.maximum(1.0 - p * q, 1e-12)
         types = [np.zeros_like(p)] * 4
@@ -345,8 +347,7 @@ class SoundModel:
         types[_OBJECT] = np.where(sound, 0.0, p * (1.0 - q) / silent)
         types[_NEGATIVE] = np.where(sound, 0.0, (1.0 - p) * (1.0 - q) / silent)
         out = np.zeros((st.reps, len(KINDS)))
-        for h, kind in enumerate(KINDS):
-            mix = (1.0 - KIND_SLACK) * np.array(PARTNERS[kind]) + KIND_SLACK / 4
+        for h, mix in enumerate(self._mixes):
             lik = types[0] * mix[0]
             for k in range(1, 4):
                 lik = lik + types[k] * mix[k]
@@ -392,8 +393,8 @@ class StaleSwitcher(Switcher):
     def observe_own(self, st: SwitchState, obj: np.ndarray, act: np.ndarray,
                     sound: np.ndarray) -> None:
         rows = np.arange(st.reps)
-        predicted = (self.model.object_soundness(st)[rows, obj]
-                     * self.model.action_soundness(st)[rows, act]) > 0.5
+        est = self.model.soundness(st)
+        predicted = est[rows, obj] * est[rows, self.domain.n_objects + act] > 0.5
         # run: own interactions in a row, under the current strategy, whose outcome was predicted
         st.extra["run"] = np.where(predicted == np.asarray(sound, bool), st.extra["run"] + 1, 0)
         super().observe_own(st, obj, act, sound)
@@ -423,8 +424,9 @@ class SidesSwitcher(Switcher):
 
     def choose(self, st: SwitchState) -> np.ndarray:
         self.model.fit(st)
-        demo_obj, any_obj, demo_act, any_act = self.model.sides(st)
-        post = self.model.kinds(st)
+        evidence = self.model.evidence(st)
+        demo_obj, any_obj, demo_act, any_act = self.model.sides(st, evidence)
+        post = self.model.kinds(st, evidence)
         on_objects = post[:, KINDS.index("focused-objects")] > CONFIDENT
         on_actions = post[:, KINDS.index("focused-actions")] > CONFIDENT
         objects = ((demo_obj >= any_obj) | on_objects) & ~on_actions
