@@ -125,3 +125,27 @@ def test_help_lists_every_experiment(capsys):
     assert exc.value.code == 0
     text = capsys.readouterr().out
     assert all(name in text for name in (*suite.EXPERIMENTS, "table5", "ttests", "claims", "all"))
+
+
+def test_switching_command_compares_every_switcher_with_every_fixed_strategy(tmp_path, capsys):
+    from playmates.strategies import STRATEGIES
+    from playmates.switching import SWITCHERS
+
+    out = tmp_path / "results"
+    assert main(["experiment", "switching", "--reps", "3", "--out", str(out), "--processes", "2",
+                 "--no-progress"]) == 0
+    for name in ("switching.png", "switching-gaps.png", "switching-choices.png", "fig8.png"):
+        assert (out / name).stat().st_size > 10_000, name
+    data = json.loads((out / "results.json").read_text())
+    rows = data["switching"]
+    assert len(rows) == 36 * len(SWITCHERS) and {r["learner"] for r in rows} == set(SWITCHERS)
+    for r in rows:
+        assert set(r["fixed_means"]) == set(STRATEGIES)
+        assert r["best_mean"] == max(r["fixed_means"].values()) == r["fixed_means"][r["best_fixed"]]
+        assert r["gap"] == pytest.approx(r["mean"] - r["best_mean"])
+        assert r["within"] == (r["gap"] >= -0.05)
+    switched = [r for r in data["records"] if r["experiment"] == "switching"]
+    assert switched and all(sum(r["chosen"].values()) == pytest.approx(1.0) for r in switched)
+    table = (out / "switching.md").read_text().splitlines()
+    assert sum(line.startswith(("| fig6 ", "| fig7 ", "| fig8 ")) for line in table) == 36
+    assert "within 5 pp" in capsys.readouterr().out

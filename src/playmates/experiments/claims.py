@@ -18,8 +18,9 @@ from scipy import stats as sstats
 
 from playmates.domain import PHYSICAL_SETTINGS, STUDY_PERCENTAGES
 from playmates.experiments import suite
-from playmates.experiments.stats import PAIRS
+from playmates.experiments.stats import PAIRS, gap_summary
 from playmates.strategies import LABELS, NON_SOCIAL, SOCIAL
+from playmates.switching import LABELS as SWITCH
 
 __all__ = ["CLAIMS", "Claim", "evaluate", "report"]
 
@@ -410,6 +411,38 @@ def c_correct_decisions(study, v):
             (rho >= 0.5, "at least moderately correlated (r >= 0.5)")]
 
 
+def _switch_summary(study, v):
+    return gap_summary([r for r in study.switching if r["variant"] == v])
+
+
+def c_switching_floors(study, v):
+    summary = _switch_summary(study, v)
+    best = max(summary, key=lambda k: (summary[k]["within"], summary[k]["mean"]))
+    sm = summary[best]
+    cells = sm["cells"]
+    rows = [r for r in study.switching if r["variant"] == v and r["learner"] == best]
+    singles = {s: float(np.mean([r["fixed_means"][s] for r in rows])) for s in rows[0]["fixed_means"]}
+    single = max(singles, key=singles.get)
+    return [(sm["within"] >= 27, f"{SWITCH[best]} within 5 points of the best fixed strategy in "
+                                  f"{sm['within']} of {cells} cells (at least 27)"),
+            (sm["mean"] >= 0.85, f"{SWITCH[best]} mean recall {sm['mean']:.3f} over the {cells} "
+                                 "cells (at least 0.85)")] + [
+        (None, f"{SWITCH[k]}: {x['within']}/{x['cells']} within 5 points, mean {x['mean']:.3f}, "
+               f"significantly below the best fixed in {x['significantly_below']}, above in "
+               f"{x['significantly_above']}") for k, x in summary.items()] + [
+        (None, f"best fixed strategy per cell: mean {sm['best_mean']:.3f}; best single fixed "
+               f"strategy {LABELS[single]}: {singles[single]:.3f}")]
+
+
+def c_switching_cues(study, v):
+    summary = _switch_summary(study, v)
+    naive = summary["switch-stale"]
+    return [(summary[k]["mean"] > naive["mean"] + TOL,
+             f"{SWITCH[k]} {summary[k]['mean']:.3f} ({summary[k]['within']} cells within 5 "
+             f"points) vs {SWITCH['switch-stale']} {naive['mean']:.3f} ({naive['within']})")
+            for k in ("switch-partner", "switch-sides")]
+
+
 def c_classifiers_drop(study, v):
     out = []
     for clf in ("naive-bayes", "tree"):
@@ -563,6 +596,13 @@ CLAIMS: tuple[Claim, ...] = (
           "learning curves.", c_noise_convergence),
     Claim("7.3-ranking", "7.3", "The impact of noise is similar on all strategies: their "
           "relative performance remains the same.", c_noise_ranking),
+    Claim("8-cues", "8", "Switching between strategies: a more sophisticated approach than "
+          "adopting a new strategy when the current one ceases to be informative looks for cues "
+          "of what kind of social partner is present (judged: both cue-based switchers above "
+          "the naive one in mean recall over Figs. 6-8's 36 cells).", c_switching_cues),
+    Claim("8-switching", "8 / issue 17", "Beyond the paper: a learner that switches strategies "
+          "by itself comes within 5 points of the best fixed strategy in at least 27 of the 36 "
+          "cells of Figs. 6-8 and averages at least 85% recall over them.", c_switching_floors),
 )
 
 

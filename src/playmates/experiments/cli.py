@@ -3,6 +3,7 @@
     playmates experiment fig6 --reps 200 --seed 1 --out results/
     playmates experiment all --out results/          # every figure, table and the claims
     playmates experiment claims --variant both       # verdicts under both readings of Table 6
+    playmates experiment switching --out results/    # switching learners vs every fixed strategy
 """
 
 from __future__ import annotations
@@ -82,6 +83,57 @@ def _print_tables(study, out) -> None:
           f"t = {t['t']:.2f}, p = {t['p']:.3g} {t['stars']}\n")
 
 
+def switching_markdown(study, variant: str) -> str:
+    """The switching study's table: per cell the best fixed strategy and each switcher's gap to
+    it (points of recall, t-test marks), then per learner the count within 5 points and the
+    mean recall over the 36 cells."""
+    from playmates.experiments.stats import WITHIN, gap_summary
+    from playmates.strategies import LABELS, STRATEGIES
+    from playmates.switching import LABELS as SWITCH, SWITCHERS
+
+    rows = [r for r in study.switching if r["variant"] == variant]
+    head = ("| figure | partner | sweep | level | best fixed strategy | recall | "
+            + " | ".join(SWITCH[s] for s in SWITCHERS) + " |")
+    lines = [head, "|" + "---|" * (6 + len(SWITCHERS))]
+    for cell in study.switching_cells():
+        fig, partner, sweep, env = cell
+        mine = {r["learner"]: r for r in rows if (r["figure"], r["partner"], r["sweep"],
+                                                    r["environment"]) == cell}
+        first = next(iter(mine.values()))
+        gaps = " | ".join(f"{100 * mine[s]['gap']:+.1f}{mine[s]['stars']}"
+                          + ("" if mine[s]["within"] else " x") for s in SWITCHERS)
+        lines.append(f"| {fig} | {partner} | {sweep} | {env} | {LABELS[first['best_fixed']]} | "
+                     f"{first['best_mean']:.2f} | {gaps} |")
+    summary = gap_summary(rows)
+    cells = len(study.switching_cells())
+    fixed = {s: sum(r["fixed_means"][s] for r in rows if r["learner"] == tuple(SWITCHERS)[0]) / cells
+             for s in STRATEGIES}
+    single = max(fixed, key=fixed.get)
+    lines += ["", f"| learner | within {100 * WITHIN:.0f} pp of the best fixed (of {cells}) | "
+                  "mean recall | significantly below / above the best fixed |", "|---|---|---|---|"]
+    for name, sm in summary.items():
+        lines.append(f"| {SWITCH[name]} | {sm['within']} | {sm['mean']:.3f} | "
+                     f"{sm['significantly_below']} / {sm['significantly_above']} |")
+    best = next(iter(summary.values()))["best_mean"]
+    lines.append(f"| best fixed strategy of each cell | {cells} | {best:.3f} | - |")
+    lines.append(f"| best single fixed strategy ({LABELS[single]}) | "
+                 f"{sum(r['within'] for r in _as_learner(rows, single))} | {fixed[single]:.3f} | - |")
+    return "\n".join(lines) + "\n"
+
+
+def _as_learner(rows: list[dict], strategy: str) -> list[dict]:
+    """The cells as if ``strategy`` were a learner: is it within 5 points of the best?"""
+    from playmates.experiments.stats import WITHIN
+
+    seen, out = set(), []
+    for r in rows:
+        key = (r["figure"], r["partner"], r["sweep"], r["environment"])
+        if key not in seen:
+            seen.add(key)
+            out.append({"within": r["fixed_means"][strategy] >= r["best_mean"] - WITHIN})
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     """Run one subcommand of ``playmates experiment``."""
     from playmates.experiments import claims, plots
@@ -111,6 +163,14 @@ def run(args: argparse.Namespace) -> int:
             if r["experiment"] == "table8":
                 print(f"Table 8 [{r['variant']}] {r['environment']:12s} {r['strategy']:22s} "
                       f"recall {r['recall_mean']:.2f} (sd {r['recall_sd']:.2f}, {r['reps']} reps)")
+    if study.has("switching"):
+        for v in variants:
+            text = switching_markdown(study, v)
+            print(f"Switching learners [{v}] (gap to the best fixed strategy, points of recall; "
+                  "x: more than 5 below)\n" + text)
+            name_md = "switching.md" if v == "table6" else f"switching-{v}.md"
+            (out / name_md).write_text(text)
+            log.info("wrote %s", out / name_md)
     path = study.write_json(out / "results.json")
     log.info("wrote %s (%d records)", path, len(study.records))
     if name in ("claims", "all"):

@@ -12,7 +12,11 @@ from scipy import stats
 
 from playmates.domain import STUDY_PERCENTAGES
 
-__all__ = ["anova", "ttest", "stars", "PAIRS", "anova_table", "ttest_table"]
+__all__ = ["anova", "ttest", "stars", "PAIRS", "anova_table", "ttest_table", "gap_table",
+           "gap_summary", "WITHIN"]
+
+#: the switching study's "close to the best fixed strategy": within 5 percentage points
+WITHIN = 0.05
 
 #: the blind / goal-based pairs compared in each graph of Figs. 6-8
 PAIRS: tuple[tuple[str, str], ...] = (
@@ -83,4 +87,43 @@ def ttest_table(values, experiment: str, sweeps, partner_of, variant: str,
                             "variant": variant, "metric": metric,
                             "blind_mean": float(np.mean(a)), "goal_mean": float(np.mean(b)),
                             **res, "stars": stars(res["p"])})
+    return out
+
+
+def gap_table(values, cells, fixed, learners, variant: str, metric: str = "recall") -> list[dict]:
+    """Every learner against the best fixed strategy of each cell (the switching study).
+
+    ``values(cell, strategy)`` returns the per-repetition metric; ``cells`` are (figure,
+    partner, sweep, environment). The best fixed strategy is the one of ``fixed`` with the
+    highest mean in that cell; the t-test (two samples: the learners play their own random
+    streams) gives the marks.
+    """
+    out = []
+    for fig, partner, sweep, env in cells:
+        cell = (fig, partner, sweep, env)
+        means = {s: float(np.mean(values(cell, s))) for s in fixed}
+        best = max(means, key=means.get)
+        ref = values(cell, best)
+        for name in learners:
+            mine = values(cell, name)
+            res = ttest(mine, ref)
+            gap = float(np.mean(mine)) - means[best]
+            out.append({"experiment": "switching", "figure": fig, "partner": partner,
+                        "sweep": sweep, "environment": env, "variant": variant, "metric": metric,
+                        "learner": name, "mean": float(np.mean(mine)), "best_fixed": best,
+                        "best_mean": means[best], "gap": gap, "within": gap >= -WITHIN,
+                        **res, "stars": stars(res["p"]), "fixed_means": means})
+    return out
+
+
+def gap_summary(rows: list[dict]) -> dict[str, dict[str, float]]:
+    """Per learner: cells within WITHIN of the best fixed strategy, cells, mean, best's mean."""
+    out: dict[str, dict[str, float]] = {}
+    for name in dict.fromkeys(r["learner"] for r in rows):
+        mine = [r for r in rows if r["learner"] == name]
+        out[name] = {"within": sum(r["within"] for r in mine), "cells": len(mine),
+                     "mean": float(np.mean([r["mean"] for r in mine])),
+                     "best_mean": float(np.mean([r["best_mean"] for r in mine])),
+                     "significantly_below": sum(r["gap"] < 0 and r["p"] < 0.05 for r in mine),
+                     "significantly_above": sum(r["gap"] > 0 and r["p"] < 0.05 for r in mine)}
     return out

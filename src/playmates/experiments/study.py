@@ -18,8 +18,9 @@ import numpy as np
 from playmates.domain import DomainError, STUDY_PERCENTAGES
 from playmates.experiments import runner, suite
 from playmates.experiments.core import Condition, ConditionResult
-from playmates.experiments.stats import anova_table, ttest_table
-from playmates.strategies import NON_SOCIAL, SOCIAL
+from playmates.experiments.stats import anova_table, gap_table, ttest_table
+from playmates.strategies import NON_SOCIAL, SOCIAL, STRATEGIES
+from playmates.switching import SWITCHERS
 
 __all__ = ["Study"]
 
@@ -38,6 +39,8 @@ class Study:
                     f"unknown experiment {e!r}; choose one of {', '.join(suite.EXPERIMENTS)}")
         if reps < 2:
             raise DomainError(f"--reps must be at least 2 (statistics need a spread), not {reps}")
+        if "switching" in experiments:  # compared with every fixed strategy of Figs. 3, 6-8
+            experiments = tuple(dict.fromkeys(("fig3", "fig6", "fig7", "fig8", *experiments)))
         self.experiments = tuple(experiments)
         self.variants = tuple(variants)
         self.reps, self.seed = int(reps), int(seed)
@@ -52,6 +55,7 @@ class Study:
         self.records: list[dict] = []
         self.anova: list[dict] = []
         self.ttests: list[dict] = []
+        self.switching: list[dict] = []
         self.seconds = 0.0
 
     # -- running ---------------------------------------------------------------------------
@@ -88,8 +92,12 @@ class Study:
                         "precision_mean": m["precision"],
                         "correct_decision_mean": m["correct_decision"],
                         "positives_mean": float("nan")})
-        self.anova, self.ttests = [], []
+        self.anova, self.ttests, self.switching = [], [], []
         for v in self.variants:
+            if self.has("switching"):
+                self.switching += gap_table(lambda cell, s, v=v: self.cell_values(cell, s, v),
+                                            self.switching_cells(), STRATEGIES,
+                                            tuple(SWITCHERS), v)
             if self.has("fig3"):
                 self.anova += anova_table(
                     lambda sw, p, s: self.values("fig3", sw, p, s, v), "table5",
@@ -110,22 +118,62 @@ class Study:
 
     # -- reading ---------------------------------------------------------------------------
     def item(self, experiment: str, sweep: str | None, environment: str, strategy: str,
-             variant: str, noise: float = 0.0) -> suite.Item:
+             variant: str, noise: float = 0.0, partner: str | None = None) -> suite.Item:
+        """The item of a cell; ``partner`` is needed where one experiment has several (the
+        switching study)."""
         if getattr(self, "_index", None) is None:
-            self._index = {(i.experiment, i.sweep, i.environment, i.condition.strategy, i.variant,
-                            i.condition.noise): i for i in self.items}
-        found = self._index.get((experiment, sweep, environment, strategy, variant, noise))
+            self._index, self._by_partner = {}, {}
+            for i in self.items:
+                key = (i.experiment, i.sweep, i.environment, i.condition.strategy, i.variant,
+                       i.condition.noise)
+                self._index[key] = None if key in self._index else i  # None: ambiguous
+                self._by_partner[key + (i.condition.partner,)] = i
+        key = (experiment, sweep, environment, strategy, variant, noise)
+        found = self._by_partner.get(key + (partner,)) if partner else self._index.get(key)
         if found is not None:
             return found
+        if partner is None and key in self._index:
+            raise DomainError(f"{experiment} {sweep} {environment} {strategy} has several "
+                              "partners; name one (partner=...)")
         raise DomainError(f"this study has no {experiment} {sweep} {environment} {strategy} "
-                          f"{variant} noise={noise}; run the experiment first")
+                          f"{variant} noise={noise}{f' partner={partner}' if partner else ''}; "
+                          "run the experiment first")
 
     def values(self, experiment: str, sweep: str | None, environment: str, strategy: str,
                variant: str = "table6", metric: str = "recall", interactions: int = 28,
-               classifier: str = "svm", noise: float = 0.0) -> np.ndarray:
+               classifier: str = "svm", noise: float = 0.0, partner: str | None = None
+               ) -> np.ndarray:
         """Per-repetition ``metric`` of one cell."""
-        it = self.item(experiment, sweep, environment, strategy, variant, noise)
+        it = self.item(experiment, sweep, environment, strategy, variant, noise, partner)
         return suite.per_rep(self.items, self.results, metric, it, interactions, classifier)
+
+    def switching_cells(self) -> list[tuple[str, str, str, str]]:
+        """(figure, partner, sweep, environment) of the 36 cells of Figs. 6-8."""
+        out = []
+        for fig, name in suite.FIGURE_PARTNERS.items():
+            for sweep in ("objects", "actions"):
+                partner = f"focused-{sweep}" if name == "focused" else name
+                out += [(fig, partner, sweep, p) for p in STUDY_PERCENTAGES]
+        return out
+
+    def cell_values(self, cell: tuple[str, str, str, str], strategy: str,
+                    variant: str = "table6", metric: str = "recall") -> np.ndarray:
+        """Per-repetition ``metric`` of a fixed strategy or a switcher in a cell of Figs. 6-8
+        (non-social strategies from Fig. 3: they never look at the partner)."""
+        fig, partner, sweep, env = cell
+        if strategy in SWITCHERS:
+            return self.values("switching", sweep, env, strategy, variant, metric,
+                               partner=partner)
+        return self.values("fig3" if strategy in NON_SOCIAL else fig, sweep, env, strategy,
+                           variant, metric)
+
+    def choices(self, cell: tuple[str, str, str, str], switcher: str,
+                variant: str = "table6") -> np.ndarray:
+        """(interactions, len(STRATEGIES)): how many repetitions had each strategy choose each
+        interaction of a switcher in a cell."""
+        fig, partner, sweep, env = cell
+        it = self.item("switching", sweep, env, switcher, variant, partner=partner)
+        return self.results[suite._base(it.condition)].extra["choices"]
 
     def mean(self, *args, **kw) -> float:
         return float(np.mean(self.values(*args, **kw)))
@@ -151,6 +199,7 @@ class Study:
                      "paper": "Cakmak, DePalma, Arriaga, Thomaz: Exploiting social partners "
                               "in robot learning (Autonomous Robots 2010)"},
             "records": self.records, "anova": self.anova, "ttests": self.ttests,
+            "switching": self.switching,
         }
 
     def write_json(self, path: Path) -> Path:
@@ -166,7 +215,7 @@ class Study:
             mine = set(self.experiments) | {"table5"}
             keep = [r for r in old.get("records", []) if r.get("experiment") not in mine]
             data["records"] = keep + data["records"]
-            for key in ("anova", "ttests"):
+            for key in ("anova", "ttests", "switching"):
                 names = {r["experiment"] for r in data[key]}
                 data[key] = [r for r in old.get(key, []) if r.get("experiment") not in names] + data[key]
             data["meta"]["experiments"] = sorted(set(old.get("meta", {}).get("experiments", []))

@@ -21,7 +21,8 @@ from playmates.experiments.core import (
     get_environment,
     variant_matters,
 )
-from playmates.strategies import NON_SOCIAL, SOCIAL, VARIANTS
+from playmates.strategies import NON_SOCIAL, SOCIAL, STRATEGIES, VARIANTS
+from playmates.switching import SWITCHERS
 
 __all__ = ["EXPERIMENTS", "Item", "items", "plan", "records", "CURVE", "NOISE_CURVE",
            "FIG4_ENVIRONMENTS", "NOISES", "sweep_environment"]
@@ -43,9 +44,11 @@ DOUBLED = 56
 FIGURE_PARTNERS = {"fig6": "same-goal", "fig7": "different-goal", "fig8": "focused"}
 
 EXPERIMENTS: tuple[str, ...] = ("fig3", "fig4", "fig6", "fig7", "fig8", "fig9", "fig10",
-                                "fig11", "fig12", "table8")
-#: commands that are views of experiments: Table 5 is Fig. 3's ANOVA, the t-tests Figs. 6-8's
+                                "fig11", "fig12", "table8", "switching")
+#: commands that are views of experiments: Table 5 is Fig. 3's ANOVA, the t-tests Figs. 6-8's;
+#: the switching learners are compared with every fixed strategy of Figs. 3 and 6-8
 ALIASES: dict[str, tuple[str, ...]] = {"table5": ("fig3",), "ttests": ("fig6", "fig7", "fig8"),
+                                       "switching": ("fig3", "fig6", "fig7", "fig8", "switching"),
                                        "all": EXPERIMENTS, "claims": EXPERIMENTS}
 DESCRIPTIONS = {
     "fig3": "recall of the non-social strategies and the systematic set after 28 interactions",
@@ -60,6 +63,8 @@ DESCRIPTIONS = {
     "table5": "one-way ANOVA of sound-maker / action rareness on the non-social strategies",
     "ttests": "t-tests of blind against goal-based strategies in Figs. 6-8",
     "table8": "the physical experiment (Sect. 6) in simulation: 4 settings, 8 interactions",
+    "switching": "learners that switch strategies (Sect. 8) against every fixed strategy, in "
+                 "the environments and with the partners of Figs. 6-8",
 }
 
 
@@ -95,7 +100,7 @@ def _sweeps(experiment: str, strategies, partner_of, variants, classifiers=("svm
             for pct in STUDY_PERCENTAGES:
                 objs, acts = sweep_environment(sweep, pct)
                 for s in strategies:
-                    partner = partner_of(sweep) if s in SOCIAL else None
+                    partner = partner_of(sweep) if s in SOCIAL or s in SWITCHERS else None
                     cond, rep_variant = _cond(s, variant, objects=objs, actions=acts,
                                               partner=partner, checkpoints=tuple(report),
                                               classifiers=tuple(classifiers), **(extra or {}))
@@ -141,6 +146,13 @@ def items(experiment: str, variants: tuple[str, ...] = ("table6",), **extra) -> 
                                      noise=noise, checkpoints=NOISE_CURVE, **extra)
                     out.append(Item(cond, "fig12", None, f"objects {objs}, actions {acts}",
                                     NOISE_CURVE, ("svm",), rv))
+        return out
+    if experiment == "switching":
+        out = []
+        for fig, name in FIGURE_PARTNERS.items():
+            partner_of = (lambda sw: f"focused-{sw}") if name == "focused" else (lambda sw, n=name: n)
+            for it in _sweeps("switching", tuple(SWITCHERS), partner_of, variants, extra=extra):
+                out.append(it)
         return out
     if experiment == "table8":
         out = []
@@ -207,6 +219,10 @@ def records(all_items: list[Item], results: dict[Condition, ConditionResult], se
                     "correct_decision_mean": float(m["correct_decision"].mean()),
                     "positives_mean": float(res.positives[ci].mean()),
                 })
+                if "choices" in res.extra:  # a switcher: which strategies chose the interactions
+                    counts = res.extra["choices"][:n].sum(axis=0)
+                    out[-1]["chosen"] = {STRATEGIES[k]: float(c / counts.sum())
+                                         for k, c in enumerate(counts) if c}
     return out
 
 
