@@ -10,8 +10,10 @@ Strategy.update, Learner.add / fit / confidences with scikit-learn's SVC, Bernou
 DecisionTreeClassifier), on the same seeds, over the same number of workers.
 
 Both runs happen in this process; the script checks that every repetition's recall, accuracy,
-precision, correct decision and training-set positives are identical, prints both times and the
-ratio, and where the fast path's time goes (one worker, a sample of conditions).
+precision, correct decision and training-set positives are identical (the switching learners
+included: their reference is playmates.switching.SwitchingStrategy, one interaction at a time),
+prints both times and the ratio, where the fast path's time goes (one worker, a sample of
+conditions) and what the switching learners cost against the fixed strategies.
 
     python benchmarks/experiments.py [--reps 200] [--reference-reps 200] [--processes 2]
 
@@ -101,6 +103,24 @@ def where_time_goes(conditions, seed, reps):
     return total, spent, len(sample)
 
 
+def switcher_share(conditions, seed, reps):
+    """CPU per condition, 1 worker, of the switching learners against the fixed strategies
+    (every 6th condition of each kind), and the switchers' share of the suite's CPU."""
+    import playmates.experiments.core as c
+
+    kinds = {"switchers": [x for x in conditions if x.switching],
+             "fixed": [x for x in conditions if not x.switching]}
+    per = {}
+    for name, conds in kinds.items():
+        sample = conds[::6]
+        t = time.process_time()
+        for cond in sample:
+            c.run_condition(cond, seed, range(reps))
+        per[name] = (time.process_time() - t) / max(1, len(sample))
+    total = {k: per[k] * len(v) for k, v in kinds.items()}
+    return per, {k: len(v) for k, v in kinds.items()}, total["switchers"] / sum(total.values())
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--reps", type=int, default=200)
@@ -151,6 +171,10 @@ def main(argv=None) -> int:
           f"{spent['fit']:.2f} s ({100 * spent['fit'] / total:.0f}%) in {spent['n']} fits "
           f"({spent['constant']} single-class, no solver), "
           f"{1e6 * spent['fit'] / max(1, spent['n'] - spent['constant']):.0f} us per solver fit")
+    per, counts, share = switcher_share(conditions, args.seed, args.reps)
+    print(f"switching learners: {counts['switchers']} conditions at {per['switchers']:.2f} s CPU each "
+          f"(1 worker, {args.reps} repetitions), fixed strategies: {counts['fixed']} at "
+          f"{per['fixed']:.2f} s; the switchers take {100 * share:.0f}% of the suite's CPU")
     print("floor: fast path < 60 s:", "yes" if fast_s < 60 else "NO",
           "| ratio >= 4:", "yes" if ref_s * scale / fast_s >= 4 else "NO")
     return 1 if problems else 0
