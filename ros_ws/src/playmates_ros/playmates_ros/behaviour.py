@@ -67,7 +67,8 @@ from playmates.domain import (
 from playmates.partner import PARTNERS, PartnerBehaviour
 from playmates.perception import PerceptionError
 from playmates.perception.camera import load_camera
-from playmates.strategies import STRATEGIES, Strategy
+from playmates.strategies import STRATEGIES
+from playmates.switching import SWITCHERS, make_strategy
 from playmates_ros.qos import EVENTS, MODEL, RECORDS, SENSOR, STATE
 from playmates_ros.records import msg_from_record, record_from_msg
 from playmates_ros.spin import run
@@ -232,9 +233,9 @@ class BehaviourNode(Node):
     def _role(kind: str, strategy: str, partner_behaviour: str, environment: str, domain: Any,
               ids: list[str], seed: int) -> LearnerRole | PartnerRole:
         if kind == "learner":
-            if strategy not in STRATEGIES:
-                raise BehaviourError(f"strategy {strategy!r} is not one of {', '.join(STRATEGIES)}")
-            return LearnerRole(Strategy(strategy), domain, ids, seed)
+            if strategy not in STRATEGIES and strategy not in SWITCHERS:
+                raise BehaviourError(f"strategy {strategy!r} is not one of {', '.join((*STRATEGIES, *SWITCHERS))}")
+            return LearnerRole(make_strategy(strategy, domain), domain, ids, seed)
         if kind == "partner":
             if partner_behaviour not in PARTNERS:
                 raise BehaviourError(
@@ -337,7 +338,7 @@ class BehaviourNode(Node):
                 self.state_pub.publish(msg)
             elif isinstance(out, SaliencyReport):
                 msg = SalienciesMsg(
-                    robot=self.robot, strategy=self.role.label, interaction=out.interaction,
+                    robot=self.robot, strategy=getattr(self.role, "current", self.role.label), interaction=out.interaction,
                     update_source=out.update_source,
                     objects=[SaliencyMsg(attribute=a, value=v, saliency=s) for a, v, s in out.objects],
                     actions=[SaliencyMsg(attribute=a, value=v, saliency=s) for a, v, s in out.actions])
