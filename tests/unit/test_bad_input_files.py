@@ -318,6 +318,9 @@ def test_experiment_into_a_read_only_folder_fails_before_computing():
         drop = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if os.geteuid() == 0 else []
         env = {"PATH": "/usr/bin:/bin", "HOME": str(base), "MPLCONFIGDIR": str(base / "mpl"),
                "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+        # The ROS wheels' start-up hook re-executes the interpreter to set the library path; this
+        # process has done so already, so the child inherits its result instead.
+        env.update({k: os.environ[k] for k in ("LD_LIBRARY_PATH", "_ROS_WHEELS_BOOTSTRAP_COMPLETE") if k in os.environ})
         done = subprocess.run([*drop, sys.executable, "-m", "playmates.cli", "experiment", "fig6", "--reps", "200",
                                "--out", str(out), "--processes", "1", "--no-progress"],
                               capture_output=True, text=True, timeout=120, env=env)
