@@ -5,14 +5,21 @@ recorded as a bag. Midway, Jimmy's behaviour and learner nodes are killed (SIGKI
 launcher respawns them. The test checks what a user of the robots would: every interaction
 recorded exactly once and in order, outcomes that agree with what the world physically decided,
 saliency updates that follow Table 6's stimulus-enhancement rule, a trained model scored over the
-72 test cases, and that replaying the bag into a fresh learner gives the very same model.
+72 test cases, and that replaying the bag into a fresh learner gives the very same model. A plain
+rclpy node in a separate Python that has only the ROS 2 wheels from PyPI and playmates_msgs
+watches the session too: the robots' records and parameters are there for any ROS 2 user.
 """
 
 from __future__ import annotations
 
+import json
 import os
 import re
+import shutil
 import signal
+import subprocess
+import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -30,8 +37,32 @@ def _pid(log: Path, label: str) -> int | None:
     return int(found[-1]) if found else None
 
 
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+
+
 @pytest.fixture(scope="module")
-def session(tmp_path_factory):
+def plain_python(tmp_path_factory) -> Path:
+    """A new venv with only the ROS 2 wheels of pyproject.toml and the built playmates_msgs."""
+    venv = tmp_path_factory.mktemp("plain") / "venv"
+    base = Path(sys.base_prefix) / "bin" / f"python{sys.version_info.major}.{sys.version_info.minor}"
+    subprocess.run([str(base), "-m", "venv", str(venv)], check=True, timeout=120)
+    wheels = [d for d in tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
+              if d.startswith("ros-jazzy-")]
+    done = subprocess.run([str(venv / "bin/python"), "-m", "pip", "install", "-q", *wheels],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    # playmates_msgs as scripts/build_interfaces.py installed it: a package, its libraries, its share.
+    site = f"lib/python{sys.version_info.major}.{sys.version_info.minor}/site-packages"
+    shutil.copytree(Path(sys.prefix) / site / "playmates_msgs", venv / site / "playmates_msgs")
+    for lib in (Path(sys.prefix) / "lib").glob("libplaymates_msgs__*.so"):
+        shutil.copy2(lib, venv / "lib" / lib.name)
+    shutil.copytree(Path(sys.prefix) / "share/playmates_msgs", venv / "share/playmates_msgs")
+    return venv / "bin/python"
+
+
+@pytest.fixture(scope="module")
+def session(tmp_path_factory, plain_python):
     state = tmp_path_factory.mktemp("session")
     bag = state / "bag"
     config = SessionConfig(setting="act50-obj50", strategy="stimulus-enhancement", budget=BUDGET,
@@ -49,12 +80,23 @@ def session(tmp_path_factory):
                 os.kill(pid, signal.SIGKILL)
                 killed.append(label)
 
-    result = run_session(config, on_event)
-    return result, killed, bag
+    # Nothing of this environment leaks in: no PYTHONPATH, no library path, no start-up guard.
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("PYTHONPATH", "LD_LIBRARY_PATH", "_ROS_WHEELS_BOOTSTRAP_COMPLETE", "VIRTUAL_ENV")}
+    client = subprocess.Popen([str(plain_python), str(HERE / "plain_rclpy_client.py"), str(BUDGET), "600"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd="/")
+    try:
+        result = run_session(config, on_event)
+        out, err = client.communicate(timeout=120)
+    finally:
+        if client.poll() is None:
+            client.kill()
+    plain = json.loads(out.strip().splitlines()[-1]) if out.strip() else {"error": err[-3000:]}
+    return result, killed, bag, plain
 
 
 def test_session_completes_with_every_interaction_once_and_in_order(session):
-    result, killed, _bag = session
+    result, killed, _bag, _plain = session
     assert killed == ["jimmy/behaviour", "jimmy/learner"]
     log = Path(result.log_path).read_text()
     assert log.count("respawning in") >= 2 and "resumed session" in log, "the killed nodes did not come back"
@@ -66,7 +108,7 @@ def test_session_completes_with_every_interaction_once_and_in_order(session):
 
 def test_outcomes_are_what_the_world_physically_decided(session):
     """Each record's action is what the world measured, and its outcome what the world decided."""
-    result, _killed, _bag = session
+    result, _killed, _bag, _plain = session
     for robot, records in (("jimmy", result.interactions), ("jenny", result.demonstrations)):
         world = [o for o in result.outcomes if o["robot"] == robot]
         for record in records:
@@ -83,7 +125,7 @@ def test_outcomes_are_what_the_world_physically_decided(session):
 
 
 def test_saliency_updates_follow_stimulus_enhancement(session):
-    result, _killed, _bag = session
+    result, _killed, _bag, _plain = session
     demos = {d["sequence"]: d for d in result.demonstrations}
     checked = 0
     for before, after in zip(result.saliencies, result.saliencies[1:]):
@@ -101,7 +143,7 @@ def test_saliency_updates_follow_stimulus_enhancement(session):
 
 
 def test_model_is_scored_over_the_72_test_cases_and_decides(session):
-    result, _killed, _bag = session
+    result, _killed, _bag, _plain = session
     model = result.model
     assert model["trained"] and model["test_cases"] == 72
     assert 0.0 <= model["recall"] <= 1.0 and 0.0 <= model["accuracy"] <= 1.0
@@ -109,9 +151,18 @@ def test_model_is_scored_over_the_72_test_cases_and_decides(session):
 
 
 def test_replaying_the_bag_into_a_fresh_learner_reproduces_the_model(session):
-    result, _killed, bag = session
+    result, _killed, bag, _plain = session
     outcome = replay_into_fresh_learner(bag, robot="jimmy", rate=5.0,
                                         domain_id=int(os.environ["ROS_DOMAIN_ID"]))
     assert outcome.interactions == BUDGET
     assert len(outcome.recorded) == 72
     assert outcome.identical, outcome.summary()
+
+
+def test_a_plain_rclpy_node_in_another_python_sees_the_records_and_the_learners_parameters(session, plain_python):
+    result, _killed, _bag, plain = session
+    assert "error" not in plain, plain.get("error")
+    assert Path(plain["rclpy"]).is_relative_to(plain_python.parents[1]), "the other Python used our rclpy"
+    ours = {str(r["sequence"]): [r["object_id"], r["action_type"], r["sound"]] for r in result.interactions}
+    assert plain["interactions"] == ours
+    assert {"robot", "journal", "batch", "classifier", "evaluate", "use_sim_time"} <= set(plain["learner_parameters"])
