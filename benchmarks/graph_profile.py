@@ -8,8 +8,9 @@ its share, and the whole graph's total, then stops the graph.
 
     python benchmarks/graph_profile.py [--seconds 60] [--rtf 1.0] [--py-spy DIR] [-- graph args]
 
-With ``--py-spy DIR`` each process is also sampled by py-spy (``py-spy record --pid``, native
-frames off) for the window and a flame graph (SVG) per process is written to DIR.
+With ``--py-spy DIR`` each process is also sampled by py-spy (``py-spy record --pid``) for the
+window; DIR gets its collapsed stacks (``<process>.txt``, for flamegraph.pl or speedscope) and
+the functions with the most samples are printed per process.
 """
 
 from __future__ import annotations
@@ -130,7 +131,7 @@ def main() -> int:
                 name = label_of(pid, labels).replace("/", "_").replace(" ", "_")
                 spies.append(subprocess.Popen(
                     [str(Path(sys.executable).parent / "py-spy"), "record", "--pid", str(pid), "--duration",
-                     str(int(args.seconds)), "--rate", "50", "--output", f"{args.py_spy}/{name}.svg"],
+                     str(int(args.seconds)), "--rate", "50", "--format", "raw", "--output", f"{args.py_spy}/{name}.txt"],
                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         start_cpu = {pid: cpu_seconds(pid) for pid in pids}
         sim0, wall0 = clock.now, time.monotonic()
@@ -163,7 +164,30 @@ def main() -> int:
     for name, cpu in sorted(rows, key=lambda r: -r[1]):
         print(f"{name:34s} {cpu:7.2f} {cpu / sim:9.3f} {100 * cpu / total:5.1f}%")
     print(f"{'whole graph':34s} {total:7.2f} {total / sim:9.3f}")
+    if args.py_spy:
+        for path in sorted(Path(args.py_spy).glob("*.txt")):
+            print(f"\n{path.stem}: {hot_functions(path)}")
     return 0
+
+
+def hot_functions(path: Path, top: int = 8) -> str:
+    """The functions with most samples (inclusive) in py-spy's collapsed stacks, as percentages."""
+    total = 0
+    inclusive: dict[str, int] = {}
+    for line in path.read_text().splitlines():
+        stack, _, count = line.rpartition(" ")
+        if not count.isdigit():
+            continue
+        n = int(count)
+        total += n
+        for frame in set(stack.split(";")):
+            name = frame.split(" (")[0]
+            if name and not name.startswith("<module>") and not name.startswith("process "):
+                inclusive[name] = inclusive.get(name, 0) + n
+    if not total:
+        return "no samples"
+    ranked = sorted(inclusive.items(), key=lambda kv: -kv[1])
+    return ", ".join(f"{name} {100 * n / total:.0f}%" for name, n in ranked[:top])
 
 
 if __name__ == "__main__":

@@ -62,6 +62,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--duration", type=float, help="stop after this many sim seconds (default: run until Ctrl-C)")
     p.add_argument("--no-camera", action="store_true", help="no virtual cameras")
     p.add_argument("--no-audio", action="store_true", help="no virtual microphones")
+    p.add_argument("--audio-block", type=int, default=0, metavar="N",
+                   help="samples per published audio chunk (default hw/audio.yaml's block_size; the sound "
+                        "detector analyses in its own blocks whatever the chunk size, so larger chunks only "
+                        "cost fewer messages and up to one chunk of extra latency)")
     p.add_argument("--camera-size", type=_size, metavar="WxH", help="render at this resolution (default hw/camera.yaml's)")
     p.add_argument("--fps", type=float, default=0.0, help="camera frame rate in sim time (default hw/camera.yaml's)")
     p.add_argument("--lighting", type=float, default=1.0, help="light level, 1 = the calibration room, 0 = dark")
@@ -103,7 +107,7 @@ def options_from_args(args: argparse.Namespace) -> SimOptions:
         setting=str(args.setting), robots=robots, rtf=args.rtf, step=args.step, link_dir=args.link_dir,
         clock_period=1.0 / args.clock_rate if args.clock_rate > 0 else -1.0,
         cameras=not args.no_camera, camera_width=width, camera_height=height, fps=args.fps,
-        lighting=args.lighting, image_noise=args.image_noise, audio=not args.no_audio,
+        lighting=args.lighting, image_noise=args.image_noise, audio=not args.no_audio, block_size=args.audio_block,
         emulate_timing=not args.no_timing, reply_spin=args.reply_spin, seed=args.seed, render_process=not args.render_inline,
         placements=placements, hold_for_drivers=not args.no_hold,
     )

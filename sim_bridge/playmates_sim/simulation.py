@@ -96,6 +96,9 @@ class SimOptions:
             if not lo <= value <= hi:
                 extra = f" ({note})" if note else ""
                 raise SimError(f"sim option {name} = {value} is out of range; use {lo:g} .. {hi:g}{extra}")
+        if self.block_size and not 64 <= self.block_size <= 16384:
+            raise SimError(f"sim option block_size = {self.block_size} is out of range; use 64 .. 16384 samples "
+                           "per audio chunk (0 = hw/audio.yaml's)")
         if not self.robots:
             raise SimError("sim options: no robots; give at least one, e.g. --robots jimmy")
 

@@ -25,6 +25,7 @@ NODES = (
     "behaviour",
     "partner_relay",
     "learner",
+    "container",
 )
 
 HERE = Path(__file__).resolve().parent

@@ -1,31 +1,120 @@
 """The ``main`` of every node: init rclpy, build the node, spin until Ctrl-C or SIGTERM, clean up.
 
-rclpy's own signal handlers turn SIGINT and SIGTERM into ExternalShutdownException inside
-spin (or KeyboardInterrupt before it starts), so a node stops with one log line and no
-traceback, and its ``destroy_node`` (journals, ports) runs in every case. Bad ROS arguments (a
-params file that is not valid YAML, ``-p rate:=fast`` for a number) end the node with one line
-naming the argument instead of rcl's traceback: exit status 2, as for any bad command line.
+rclpy's own signal handlers shut the context down on SIGINT and SIGTERM, which ends the spin
+loop; the node is then destroyed (journals closed, ports released) and the process exits 0
+with no traceback, also when the signal comes during start-up. Bad ROS arguments (a params
+file that is not valid YAML, ``-p rate:=fast`` for a number) end the node with one line naming
+the argument instead of rcl's traceback: exit status 2, as for any bad command line.
+
+Nodes spin on rclpy's EventsExecutor (``rclpy.experimental``): the middleware pushes it
+callbacks and it keeps timers in C++, where the wait-set executors rebuild a wait set of every
+entity in Python for each callback (about 1 ms each here; a node woken 50 times a sim second by
+/clock spent a third of its CPU on it: docs/physical.md). rclpy 7.1.6, the Jazzy release the
+PyPI wheels carry, has an EventsExecutor that never answers a service (fixed in 7.1.11, rclpy
+PR #1613), so the node's parameter services are served by a hidden companion node on a
+SingleThreadedExecutor in a thread of its own: the same service names
+(``<node>/get_parameters``, ...) and the same rclpy ParameterService code, reading and setting
+the node's own parameters. That thread wakes only when a service is called. The type
+description service is not offered under this executor.
+
+``PLAYMATES_EXECUTOR=single`` runs the node on rclpy's SingleThreadedExecutor instead, with its
+own services (the baseline of benchmarks/session_throughput.py).
 """
 
 from __future__ import annotations
 
+import os
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import (
     InvalidParameterTypeException,
     InvalidParameterValueException,
+    NotInitializedException,
     ParameterException,
 )
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_service import ParameterService
 
-__all__ = ["BAD_ARGUMENTS", "run"]
+__all__ = ["BAD_ARGUMENTS", "EXECUTORS", "executor_kind", "run", "run_nodes"]
 
 #: Exit status of a node whose parameters or ROS arguments are wrong.
 BAD_ARGUMENTS = 2
+#: The executors ``PLAYMATES_EXECUTOR`` may name.
+EXECUTORS = ("events", "single")
+
+
+def executor_kind() -> str:
+    """``events`` (the default) or ``single``, from ``PLAYMATES_EXECUTOR``."""
+    kind = os.environ.get("PLAYMATES_EXECUTOR", "").strip().lower() or "events"
+    if kind not in EXECUTORS:
+        raise ValueError(f"PLAYMATES_EXECUTOR={kind!r} is not one of {', '.join(EXECUTORS)}")
+    return kind
+
+
+class _ParametersOf:
+    """The node as rclpy's ParameterService sees it, with services made on the companion node."""
+
+    def __init__(self, node: Node, companion: Node) -> None:
+        self._node, self._companion = node, companion
+
+    def get_name(self) -> str:
+        return self._node.get_name()
+
+    def create_service(self, *args: Any, **kwargs: Any) -> Any:
+        return self._companion.create_service(*args, **kwargs)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._node, name)
+
+
+class _ParameterServices:
+    """Nodes' parameter services on hidden companion nodes, all spun in one thread of their own."""
+
+    def __init__(self) -> None:
+        self.executor: SingleThreadedExecutor | None = None
+        self.companions: list[Node] = []
+        self._hosts: list[_ParametersOf] = []  # ParameterService keeps only a weak reference
+        self._services: list[ParameterService] = []
+        self.thread: threading.Thread | None = None
+
+    def serve(self, node: Node) -> None:
+        """Move ``node``'s parameter services to a companion node answered by this thread."""
+        for service in list(node.services):  # rclpy's own, which the EventsExecutor would not answer
+            node.destroy_service(service)
+        # use_global_arguments=False: the command line's -r __node:=<name> would rename it too.
+        companion = Node(f"_{node.get_name()}_parameters", namespace=node.get_namespace(),
+                         context=node.context, start_parameter_services=False, use_global_arguments=False,
+                         parameter_overrides=[Parameter("start_type_description_service", value=False)])
+        host = _ParametersOf(node, companion)
+        self._hosts.append(host)
+        self._services.append(ParameterService(host))
+        self.companions.append(companion)
+        if self.executor is None:
+            self.executor = SingleThreadedExecutor(context=node.context)
+        self.executor.add_node(companion)
+        if self.thread is None:
+            self.thread = threading.Thread(target=self._spin, name="parameter-services", daemon=True)
+            self.thread.start()
+
+    def _spin(self) -> None:
+        assert self.executor is not None
+        try:
+            self.executor.spin()
+        except (ExternalShutdownException, RCLError):
+            pass  # the context is shut down: the nodes are stopping
+
+    def close(self) -> None:
+        if self.executor is not None:
+            self.executor.shutdown(timeout_sec=1.0)
+        for companion in self.companions:
+            companion.destroy_node()
 
 
 def _name() -> str:
@@ -34,34 +123,67 @@ def _name() -> str:
     return (spec.name if spec is not None else sys.argv[0]).rsplit(".", 1)[-1]
 
 
+def _executor(kind: str) -> Executor:
+    if kind == "single":
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
+
+    return EventsExecutor()
+
+
 def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Run one node in this process; the exit status is 0 on a clean stop."""
+    return run_nodes([make_node], args)
+
+
+def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = None, name: str | None = None) -> int:
+    """Build the nodes in order and spin them on one executor until a signal; 0 on a clean stop."""
+    name = name or _name()
+    kind = executor_kind()
     try:
         rclpy.init(args=sys.argv if args is None else args)
     except RCLError as exc:  # rcl parses --ros-args: -p, -r, --params-file
-        print(f"{_name()}: error: its ROS arguments are wrong: {exc}. Check the -p name:=value "
+        print(f"{name}: error: its ROS arguments are wrong: {exc}. Check the -p name:=value "
               "overrides and that --params-file names a readable ROS 2 params file "
               "(<node>: ros__parameters: ...).", file=sys.stderr)
         return BAD_ARGUMENTS
-    node = None
-    # Made before the node: a signal during start-up shuts the context down, after which no
-    # executor can be made, and spin() of this one then simply returns.
-    executor = SingleThreadedExecutor()
+    nodes: list[Node] = []
+    services = _ParameterServices() if kind == "events" else None
+    # Made before the nodes: a signal during start-up shuts the context down, after which no
+    # executor can be made, and the loop below then simply ends.
+    executor = _executor(kind)
     try:
-        node = make_node()
-        executor.add_node(node)
-        executor.spin()
+        for make in makers:
+            try:
+                node = make()
+            except RCLError as exc:  # a node's own --ros-args (in a container) did not parse
+                if not rclpy.ok():
+                    raise
+                print(f"{name}: error: a node's ROS arguments are wrong: {exc}", file=sys.stderr)
+                return BAD_ARGUMENTS
+            nodes.append(node)
+            if services is not None:
+                services.serve(node)
+            executor.add_node(node)
+        # spin_once in a loop, not spin(): the EventsExecutor's spin() does not return when a
+        # signal shuts the context down.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
+    except (RCLError, NotInitializedException):
         if rclpy.ok():
             raise  # a real failure; with the context shut down it is the signal's doing
     except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
-        print(f"{_name()}: error: {exc}; fix the parameter (-p name:=value or the params file)", file=sys.stderr)
+        print(f"{name}: error: {exc}; fix the parameter (-p name:=value or the params file)", file=sys.stderr)
         return BAD_ARGUMENTS
     finally:
-        if node is not None:
+        if services is not None:
+            services.close()
+        for node in reversed(nodes):
             node.destroy_node()
+        # An EventsExecutor left to the interpreter's exit aborts the process (its timer thread
+        # is still joinable): shut it down here.
         executor.shutdown(timeout_sec=1.0)
         rclpy.try_shutdown()
     return 0
