@@ -9,7 +9,8 @@ cd "$top"
 
 # System packages: PortAudio for sounddevice, espeak-ng for the speech distractors of the
 # sound-detector corpus, socat for the docker servo-bus bridge and its test, cmake and the C/C++
-# compilers for the rosidl build of playmates_msgs. Only installed when missing and when we may.
+# compilers for the rosidl build of playmates_msgs, chromium and its driver for the browser test
+# of playmates view. Only installed when missing and when we may.
 need=()
 ldconfig -p 2>/dev/null | grep -q libportaudio.so || need+=(libportaudio2)
 command -v espeak-ng >/dev/null 2>&1 || need+=(espeak-ng)
@@ -17,13 +18,15 @@ command -v socat >/dev/null 2>&1 || need+=(socat)
 command -v cmake >/dev/null 2>&1 || need+=(cmake)
 command -v g++ >/dev/null 2>&1 || need+=(g++)
 command -v make >/dev/null 2>&1 || need+=(make)
+[ -x /usr/bin/chromium ] || need+=(chromium)
+[ -x /usr/bin/chromedriver ] || need+=(chromium-driver)
 if [ ${#need[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
     echo "bootstrap: installing ${need[*]} with apt-get"
     (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}") >/dev/null \
-      || echo "bootstrap: warning: could not install ${need[*]}; the message build needs cmake and g++, the microphone driver PortAudio, the speech corpus espeak-ng, the servo bridge socat"
+      || echo "bootstrap: warning: could not install ${need[*]}; the message build needs cmake and g++, the microphone driver PortAudio, the speech corpus espeak-ng, the servo bridge socat, the view's browser test chromium and chromium-driver"
   else
-    echo "bootstrap: note: ${need[*]} missing; install them (apt-get install ${need[*]}): the message build needs cmake and g++, the microphone driver PortAudio, the speech corpus espeak-ng, the servo bridge socat"
+    echo "bootstrap: note: ${need[*]} missing; install them (apt-get install ${need[*]}): the message build needs cmake and g++, the microphone driver PortAudio, the speech corpus espeak-ng, the servo bridge socat, the view's browser test chromium and chromium-driver"
   fi
 fi
 

@@ -20,6 +20,7 @@ SUBCOMMANDS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("playmates.demo", ("demo",)),
     ("playmates.experiments.cli", ("experiment",)),
     ("playmates.physical.cli", ("physical",)),
+    ("playmates.view.cli", ("view",)),
     ("playmates.launch.cli", ("launch",)),
     ("playmates.bag.cli", ("bag",)),
     ("playmates.tools.topic", ("topic",)),

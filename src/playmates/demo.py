@@ -3,19 +3,28 @@
 Starts the whole two-robot graph (each node its own process) and the simulated hardware,
 prints each interaction as the robots report it, and at the end the model Jimmy learned, scored
 by his learner node against the world's ground truth, and what he would do to make a sound.
+Jimmy's strategy is one of Table 6, or a switcher that picks one of them before every
+interaction (docs/learning.md); each interaction line then names the strategy it chose. With
+--view, `playmates view` runs beside the session and the demo prints the page's address.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
+import sys
 import tempfile
 import time
+from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
 from playmates.session import SessionConfig, SessionError, action_text, run_session
+from playmates.strategies import STRATEGIES
+from playmates.switching import SWITCHERS, split_label
+from playmates.view.process import ViewProcess
 
 DEFAULTS = SessionConfig(setting="act3-obj50", strategy="blind-mimicking", budget=8, rtf=1.5)
 
@@ -28,11 +37,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                "  playmates demo                                  the default session\n"
                "  playmates demo --strategy stimulus-enhancement --setting act50-obj25\n"
                "  playmates demo --budget 4 --rtf 3               shorter and faster\n"
-               "The nodes' own log lines go to <state-dir>/launch.log.")
+               "  playmates demo --strategy switch-sides --view   a switching learner, watched in the browser\n"
+               "The nodes' own log lines go to <state-dir>/launch.log, the view's to <state-dir>/view.log.")
     p.add_argument("--setting", default=DEFAULTS.setting,
                    help="the world's setting, Sect. 6.2 (default %(default)s; see playmates sim --list-settings)")
     p.add_argument("--strategy", default=DEFAULTS.strategy,
-                   help="Jimmy's exploration strategy, Table 6 (default %(default)s)")
+                   help="Jimmy's exploration strategy: one of Table 6 (%s) or a switcher (%s); default %%(default)s"
+                   % (", ".join(STRATEGIES), ", ".join(SWITCHERS)))
     p.add_argument("--partner-behaviour", default=DEFAULTS.partner_behaviour,
                    help="Jenny's demonstration policy (default %(default)s: she always shows the goal)")
     p.add_argument("--budget", type=int, default=DEFAULTS.budget, help="interactions each (default %(default)s)")
@@ -43,6 +54,14 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="ROS_DOMAIN_ID for the graph (default: $ROS_DOMAIN_ID or 0; DDS stays on loopback)")
     p.add_argument("--state-dir", default="", help="journals, session files and the log (default: a new temp dir)")
     p.add_argument("--timeout", type=float, default=900.0, help="give up after this many seconds")
+    p.add_argument("--batch", type=int, default=None,
+                   help="Jimmy's learner trains after every this many interactions (default: once, at the "
+                   "end; with --view after every one, so that the page shows the model grow)")
+    p.add_argument("--view", action="store_true",
+                   help="also start `playmates view` on the session and print the page's address")
+    p.add_argument("--view-host", default="127.0.0.1",
+                   help="with --view: address of the page (default 127.0.0.1; 0.0.0.0 opens it to the LAN)")
+    p.add_argument("--view-port", type=int, default=8377, help="with --view: TCP port (default %(default)s; 0: any free one)")
     p.set_defaults(func=main)
 
 
@@ -50,10 +69,32 @@ def _say(line: str) -> None:
     tqdm.write(line)
 
 
+def _hold(url: str) -> None:
+    """On a terminal, keep the page up (the session's final state) until Ctrl-C."""
+    if not sys.stdin.isatty() or not sys.stdout.isatty():
+        return
+    print(f"The page stays at {url} with the session's final state; Ctrl-C closes it.")
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        print()
+
+
 def main(args: argparse.Namespace) -> int:
+    if args.strategy not in STRATEGIES and args.strategy not in SWITCHERS:
+        raise SessionError(f"--strategy {args.strategy!r} is neither a Table 6 strategy ({', '.join(STRATEGIES)}) "
+                           f"nor a switcher ({', '.join(SWITCHERS)})")
+    budget = args.budget
+    batch = args.batch if args.batch is not None else (1 if args.view else max(1, budget))
+    if batch < 1:
+        raise SessionError(f"--batch must be at least 1, got {batch}")
+    if args.view and not 0 <= args.view_port <= 65535:
+        raise SessionError(f"--view-port {args.view_port} is not a TCP port (0-65535; 0 picks a free one)")
+    domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
     config = SessionConfig(
         setting=args.setting, strategy=args.strategy, partner_behaviour=args.partner_behaviour,
-        budget=args.budget, seed=args.seed, rtf=args.rtf, domain_id=args.domain_id,
+        budget=budget, batch=batch, seed=args.seed, rtf=args.rtf, domain_id=domain,
         state_dir=args.state_dir or tempfile.mkdtemp(prefix="playmates-demo-"), timeout=args.timeout)
     if config.budget < 1:
         raise SessionError(f"--budget must be at least 1, got {config.budget}")
@@ -61,6 +102,24 @@ def main(args: argparse.Namespace) -> int:
           f"in setting {config.setting}, {config.budget} interactions each, simulated hardware at "
           f"{config.rtf:g}x real time")
     print(f"  node logs: {config.state_dir}/launch.log   (starting 13 processes...)")
+    view = None
+    if args.view:
+        Path(config.state_dir).mkdir(parents=True, exist_ok=True)
+        view = ViewProcess(config.domain_id, [config.learner, config.partner], Path(config.state_dir) / "view.log",
+                           host=args.view_host, port=args.view_port)
+        try:
+            print(f"  live view: {view.wait_url()}   (open it in a browser)")
+        except KeyboardInterrupt:
+            view.stop()
+            raise
+    try:
+        return _run(config, view)
+    finally:
+        if view is not None:
+            print(view.stop())
+
+
+def _run(config: SessionConfig, view: ViewProcess | None) -> int:
     bar = tqdm(total=config.budget, desc="Jimmy's interactions", unit="interaction", leave=False,
                disable=None)  # no bar when the output is not a terminal
     started = time.monotonic()
@@ -69,8 +128,9 @@ def main(args: argparse.Namespace) -> int:
         t = time.monotonic() - started
         if kind == "interaction":
             bar.update(1)
-            _say(f"[{t:6.1f} s] Jimmy #{data['sequence']}: {action_text(data)} on {data['object_id']}"
-                 f" -> {'SOUND' if data['sound'] else 'silence'}")
+            switcher, chosen = split_label(data["strategy"])
+            _say(f"[{t:6.1f} s] Jimmy #{data['sequence']}{f' ({chosen})' if switcher else ''}: "
+                 f"{action_text(data)} on {data['object_id']} -> {'SOUND' if data['sound'] else 'silence'}")
         elif kind == "demonstration":
             _say(f"[{t:6.1f} s]   Jenny shows #{data['sequence']} ({data['demonstration'] or 'demo'}): "
                  f"{action_text(data)} on {data['object_id']} -> {'SOUND' if data['sound'] else 'silence'}")
@@ -107,4 +167,6 @@ def main(args: argparse.Namespace) -> int:
               f"{decision['object_id']}" + ("" if math.isnan(conf) else f" (confidence {conf:.2f})"))
     else:
         print("Asked to make a sound, he knows no way yet (no pair is predicted to sound).")
+    if view is not None:
+        _hold(view.url)
     return 0

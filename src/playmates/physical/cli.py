@@ -1,7 +1,8 @@
 """``playmates physical``: Table 8 on simulated hardware, and a recorded session replayed.
 
 - ``playmates physical table8``: every run of Table 8 as a real two-robot session; prints the
-  recall table beside the paper's and writes table8.json and table8.md.
+  recall table beside the paper's and writes table8.json and table8.md. Strategies beyond the
+  paper's two (a switcher, another of Table 6) are extra columns after the paper's.
 - ``playmates physical record --out BAG``: one session, recorded as a rosbag2 (MCAP) bag.
 - ``playmates physical replay BAG``: the bag's interactions replayed into a fresh learner node;
   checks that it learns the very model the session's learner published.
@@ -26,6 +27,11 @@ from tqdm import tqdm
 from playmates.domain import physical_environment
 from playmates.physical import PAPER_TABLE8, ROW_LABELS, STRATEGIES
 from playmates.session import SessionConfig, SessionError, action_text, run_session
+from playmates.strategies import STRATEGIES as TABLE6
+from playmates.switching import LABELS, SWITCHERS, split_label
+
+#: What --strategies takes: the paper's two first, then the rest of Table 6 and the switchers.
+CHOICES = (*STRATEGIES, *(s for s in TABLE6 if s not in STRATEGIES), *SWITCHERS)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -34,14 +40,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     verbs = p.add_subparsers(dest="verb", metavar="VERB", required=True)
 
     t = verbs.add_parser("table8", help="Table 8: recall of stimulus enhancement and blind mimicking",
-                         description="Run Table 8's 4 settings x 2 strategies x --reps sessions.")
+                         description="Run Table 8's 4 settings x 2 strategies x --reps sessions. Other "
+                         "strategies given to --strategies (a switcher, e.g. switch-sides, or another of "
+                         "Table 6) run the same sessions and are extra columns after the paper's.")
     t.add_argument("--reps", type=int, default=5, help="runs per cell (paper: 5)")
     t.add_argument("--budget", type=int, default=8, help="interactions per run (paper: 8)")
     t.add_argument("--rtf", type=float, default=1.4,
                    help="real-time factor of each session's simulated hardware (default 1.4: two sessions at "
                    "once sustain about 1.3 each on 2 cores)")
     t.add_argument("--settings", nargs="+", default=list(PAPER_TABLE8), choices=list(PAPER_TABLE8))
-    t.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=list(STRATEGIES))
+    t.add_argument("--strategies", nargs="+", default=list(STRATEGIES), choices=list(CHOICES), metavar="STRATEGY",
+                   help="the paper's stimulus-enhancement and blind-mimicking (default), and any other of "
+                   f"Table 6 or a switcher ({', '.join(SWITCHERS)}) as extra columns")
     t.add_argument("--seed", type=int, default=1, help="run r uses seed SEED + r")
     t.add_argument("--out", default="results/physical", help="folder for table8.json/.md and logs")
     t.add_argument("--domain-id", type=int, default=None,
@@ -105,7 +115,11 @@ def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) ->
     env = physical_environment(setting)
     records = result.interactions + result.demonstrations
     faithful = sum(env.sounds(r["object_id"], action_text(r)) == r["sound"] for r in records)
-    return {**run, "completed": result.completed, "recall": result.recall,
+    chosen: dict[str, int] = {}
+    for r in result.interactions:  # a switcher's choice per interaction (a fixed strategy: itself)
+        label = split_label(r["strategy"])[1]
+        chosen[label] = chosen.get(label, 0) + 1
+    return {**run, "completed": result.completed, "recall": result.recall, "chosen": chosen,
             # How many interactions (both robots') were heard as the setting says the intended
             # object and action sound: where they differ, motion or perception got in the way.
             "outcomes_as_the_setting_says": faithful, "outcomes": len(records),
@@ -118,15 +132,24 @@ def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) ->
             "log": result.log_path}
 
 
+def extra_strategies(strategies: list[str]) -> list[str]:
+    """The strategies of ``strategies`` that the paper's Table 8 has no column for, in order."""
+    return [s for s in dict.fromkeys(strategies) if s not in STRATEGIES]
+
+
 def _table(runs: list[dict[str, Any]], settings: list[str], strategies: list[str]) -> str:
-    lines = ["| Environment | Stim. Enh. (paper) | Stim. Enh. (here) | B. Mimicking (paper) | B. Mimicking (here) |",
-             "|---|---|---|---|---|"]
+    """The paper's four columns as they are, then one column per extra strategy that ran."""
+    extras = extra_strategies(strategies)
+    header = ["Environment", "Stim. Enh. (paper)", "Stim. Enh. (here)", "B. Mimicking (paper)", "B. Mimicking (here)",
+              *(f"{LABELS.get(s, s)} (here)" for s in extras)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for setting in settings:
         row = [ROW_LABELS[setting]]
-        for strategy in STRATEGIES:
+        for strategy in (*STRATEGIES, *extras):
             done = [r["recall"] for r in runs if r["setting"] == setting and r["strategy"] == strategy
                     and r["completed"]]
-            row.append(f"{PAPER_TABLE8[setting][strategy]:.0f}%")
+            if strategy in STRATEGIES:
+                row.append(f"{PAPER_TABLE8[setting][strategy]:.0f}%")
             row.append(f"{_pct(done)} (n={len(done)})" if strategy in strategies else "-")
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines)
@@ -192,6 +215,8 @@ def table8(args: argparse.Namespace) -> int:
                       f"{run['sounds']} with sound, {run['failures']} failures, "
                       f"{run['outcomes_as_the_setting_says']}/{run['outcomes']} outcomes as the setting says, "
                       f"{run['wall_time']} s)"
+                      + (f"; chose {', '.join(f'{k} x{v}' for k, v in run['chosen'].items())}"
+                         if run["strategy"] in SWITCHERS else "")
                       if run["completed"] else f"INCOMPLETE {run.get('error', '')} {run.get('failure_texts', '')}"))
 
     bar = tqdm(total=len(cells), desc="Table 8 sessions", unit="session", disable=None)
@@ -212,7 +237,7 @@ def table8(args: argparse.Namespace) -> int:
     table = _save(out, runs, args, wall)
     from playmates.physical.plot import table8_figure
 
-    figure = table8_figure(runs, args.settings, out / "table8.png")
+    figure = table8_figure(runs, args.settings, out / "table8.png", extra_strategies(args.strategies))
     print(f"\nTable 8, recall over the 72 test cases, {args.reps} runs of {args.budget} interactions "
           f"per cell ({wall / 60:.1f} min):\n{table}")
     print(f"written: {out / 'table8.md'}, {out / 'table8.json'}, {figure}")
