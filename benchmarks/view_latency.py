@@ -10,10 +10,13 @@ publish(). Two receivers hear them at once:
   page      ``playmates view`` (its own process) and a headless chromium on its page: the time
             the page's script has put the record into the log (performance.timeOrigin + now()).
 
-Each is measured twice in the same run: with the topics alone (idle), and with both robots'
-camera (320x240 bgr8 at 5 Hz) and audio (512 samples at 16 kHz: 31 chunks/s) streaming into
-the view as in a session (streams). Also printed: the view's CPU over each case (its /stats).
-Latency is receive time minus stamp; all processes share this host's clock.
+Each is measured with the topics alone (idle) and with both robots' camera (320x240 bgr8 at
+5 Hz) and audio (512 samples at 16 kHz: 31 chunks/s) streaming into the view as in a session
+(streams), and for both of the view's executors (``--executor events``, the default, and
+``single``, rclpy's SingleThreadedExecutor). The page's latency is split into the DDS hop (the
+view's node receiving), the view (until the update is built) and the page (WebSocket, parse,
+draw). Also printed: the view's CPU over each case (its /stats). Latency is receive time minus
+stamp; all processes share this host's clock.
 """
 
 from __future__ import annotations
@@ -122,9 +125,10 @@ def main() -> int:
     node = Node("bench_view_publisher")
     results = []
     with tempfile.TemporaryDirectory(prefix="playmates-bench-view-") as tmp, chromium() as browser:
-        for case in ("idle", "streams"):
+        for executor, case in (("events", "idle"), ("events", "streams"), ("single", "idle"), ("single", "streams")):
             # A fresh view per case: its log (and the page's) starts empty, sequence 1 again.
-            view = ViewProcess(domain, ["jimmy", "jenny"], Path(tmp) / f"view-{case}.log")
+            view = ViewProcess(domain, ["jimmy", "jenny"], Path(tmp) / f"view-{executor}-{case}.log",
+                               extra=["--executor", executor])
             url = view.wait_url()
             baseline = subprocess.Popen([sys.executable, __file__, "--receiver", "--count", str(args.count)],
                                         stdout=subprocess.PIPE, text=True, env=os.environ.copy())
@@ -165,23 +169,26 @@ def main() -> int:
             node.destroy_publisher(pub)
             view.stop()
             page = [r["shown"] / 1000 - r["t"] for r in shown]
-            hop = [r["rx"] - r["t"] for r in shown]
+            parts = {"DDS hop to the view": [r["rx"] - r["t"] for r in shown],
+                     "in the view": [r["sent"] - r["rx"] for r in shown],
+                     "WebSocket to the page": [r["arrived"] / 1000 - r["sent"] for r in shown],
+                     "the page drawing it": [(r["shown"] - r["arrived"]) / 1000 for r in shown]}
             cpu = after["cpu_s"] - before["cpu_s"]
             wall = after["wall_s"] - before["wall_s"]
-            results.append((case, len(base), base, len(page), page, hop, cpu, wall))
+            results.append((f"{case}, {executor}", len(base), base, len(page), page, parts, cpu, wall))
 
     node.destroy_node()
     rclpy.shutdown()
     print(f"\nInteraction records at {args.rate:g}/s, {args.count} per case; latency = receive time - stamp\n")
     print("| case | receiver | received | p50 | p95 | max |")
     print("|---|---|---|---|---|---|")
-    for case, nb, base, npg, page, hop, _cpu, _wall in results:
-        for name, n, values in (("plain rclpy subscriber (baseline)", nb, base), ("view process (DDS hop)", npg, hop),
-                                ("page in chromium", npg, page)):
-            print(f"| {case} | {name} | {n}/{args.count} | {1e3 * _pct(values, 50):.2f} ms | "
-                  f"{1e3 * _pct(values, 95):.2f} ms | {1e3 * max(values, default=float('nan')):.2f} ms |")
+    for case, nb, base, npg, page, parts, _cpu, _wall in results:
+        for name, n, values in (("plain rclpy subscriber (baseline)", nb, base), ("page in chromium", npg, page),
+                                *((f"  of which {k}", npg, v) for k, v in parts.items())):
+            print(f"| {case} | {name} | {n}/{args.count} | {1e3 * _pct(values, 50):.1f} ms | "
+                  f"{1e3 * _pct(values, 95):.1f} ms | {1e3 * max(values, default=float('nan')):.1f} ms |")
     print()
-    for case, _nb, base, _npg, page, _hop, cpu, wall in results:
+    for case, _nb, base, _npg, page, _parts, cpu, wall in results:
         print(f"{case}: page p50 / baseline p50 = {_pct(page, 50) / _pct(base, 50):.1f}x; "
               f"view CPU {cpu:.2f} s over {wall:.1f} s = {100 * cpu / wall:.1f} % of one core")
     return 0

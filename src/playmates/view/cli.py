@@ -53,6 +53,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="ROS_DOMAIN_ID to listen in (default: $ROS_DOMAIN_ID or 0)")
     p.add_argument("--image-rate", type=float, default=5.0,
                    help="camera frames per second sent to the page, per robot (default %(default)s)")
+    p.add_argument("--executor", choices=("events", "single"), default="events",
+                   help="rclpy executor of the view's node: events (rclpy's EventsExecutor, the default: "
+                   "less than half the CPU) or single (the SingleThreadedExecutor, for comparison)")
     p.add_argument("--play", metavar="BAG", default="",
                    help="also play this bag (playmates bag play) and show it; the page stays after it ends")
     p.add_argument("--rate", type=float, default=1.0, help="with --play: speed factor (default 1)")
@@ -108,7 +111,7 @@ async def serve(args: argparse.Namespace) -> int:
     try:
         from playmates.view.node import ViewNode
 
-        node = ViewNode(state, domain_id=args.domain_id)
+        node = ViewNode(state, domain_id=args.domain_id, executor=args.executor)
         node.start()
         domain = args.domain_id if args.domain_id is not None else os.environ.get("ROS_DOMAIN_ID", "0")
         print(f"playmates view: {url}  (robots {', '.join(args.robots)}; ROS domain {domain}"

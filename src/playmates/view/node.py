@@ -39,11 +39,35 @@ from sensor_msgs.msg import Image
 from playmates.view import ViewError
 from playmates.view.state import ViewState
 
-__all__ = ["ViewNode", "image_array"]
+__all__ = ["EXECUTORS", "ViewNode", "image_array"]
 
 #: Best effort, a few deep: what a view of a stream needs (matches reliable writers too).
 _STREAM = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
 _AUDIO = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+#: The executors ``--executor`` offers.
+EXECUTORS = ("events", "single")
+
+
+def _executor(context: Context, kind: str) -> Any:
+    """rclpy's EventsExecutor where this rclpy has it (7.1.x does), else the SingleThreadedExecutor.
+
+    The view hears ~70 messages a second in a session (both robots' audio chunks and camera
+    frames); the SingleThreadedExecutor rebuilds its wait set of some 40 entities in Python for
+    each, which cost the view about 10 % of a core before a page was even open. The
+    EventsExecutor queues ready entities in C++.
+    """
+    if kind not in EXECUTORS:
+        raise ViewError(f"executor {kind!r} is not one of {', '.join(EXECUTORS)}")
+    if kind == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+        except ImportError:
+            pass
+        else:
+            return EventsExecutor(context=context)
+    return SingleThreadedExecutor(context=context)
 
 
 def _seconds(stamp: Any) -> float:
@@ -68,7 +92,8 @@ def image_array(msg: Any) -> np.ndarray | None:
 class ViewNode:
     """A ``view`` node in its own rclpy context, spun in a thread of its own."""
 
-    def __init__(self, state: ViewState, *, domain_id: int | None = None, name: str = "view") -> None:
+    def __init__(self, state: ViewState, *, domain_id: int | None = None, name: str = "view",
+                 executor: str = "events") -> None:
         self.state = state
         self.context = Context()
         # The view process handles SIGINT/SIGTERM itself (web server first, then this node).
@@ -79,7 +104,7 @@ class ViewNode:
         except Exception as exc:
             self.context.try_shutdown()
             raise ViewError(f"cannot make the view's ROS node {name!r}: {exc}") from exc
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = _executor(self.context, executor)
         self.executor.add_node(self.node)
         self._warned: set[str] = set()
         sub = self.node.create_subscription
@@ -94,7 +119,9 @@ class ViewNode:
             sub(AudioChunk, f"{ns}/audio", bind(self._on_audio), _AUDIO)
             sub(SoundEvent, f"{ns}/sound_events", bind(self._on_sound), qos.EVENTS)
             sub(BehaviourState, f"{ns}/behaviour/state", bind(self._on_state), qos.STATE)
-            sub(Saliencies, f"{ns}/saliencies", bind(self._on_saliencies), qos.MODEL)
+            # Deeper than the writer's 1: the learner publishes the update after its own
+            # interaction and the one after the partner's close together, and the view wants both.
+            sub(Saliencies, f"{ns}/saliencies", bind(self._on_saliencies), qos.latched(10))
             sub(Interaction, f"{ns}/interactions", bind(self._on_interaction), qos.RECORDS)
             sub(ModelState, f"{ns}/learner/model", bind(self._on_model), qos.MODEL)
             sub(Predictions, f"{ns}/learner/predictions", bind(self._on_predictions), qos.MODEL)

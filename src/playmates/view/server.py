@@ -41,7 +41,7 @@ def _cpu_seconds() -> float:
 class ViewServer:
     """The aiohttp application of one view; ``wake`` may be called from any thread."""
 
-    def __init__(self, state: ViewState, *, min_interval: float = 0.05, title: str = "playmates view") -> None:
+    def __init__(self, state: ViewState, *, min_interval: float = 0.02, title: str = "playmates view") -> None:
         self.state = state
         self.min_interval = min_interval
         self.title = title
@@ -91,7 +91,9 @@ class ViewServer:
                 "cpu_share": round(cpu / wall, 4) if wall > 0 else None}
 
     async def _websocket(self, request: web.Request) -> web.WebSocketResponse:
-        ws = web.WebSocketResponse(heartbeat=20.0)
+        # No permessage-deflate: most of what goes out is JPEG (in base64), which zlib cannot
+        # shrink by much for the CPU it costs.
+        ws = web.WebSocketResponse(heartbeat=20.0, compress=False)
         await ws.prepare(request)
         self.pages_served += 1
         self.sockets.add(ws)

@@ -19,7 +19,8 @@ const LOG_ROWS = 300;
 
 const view = {           // the page's model, and what tests and benchmarks read
   robots: [], data: {}, updates: 0, lastUpdate: null, simTime: 0, connected: false,
-  received: [],          // [{robot, sequence, t, rx, sent, shown}] per interaction shown
+  received: [],          // per interaction shown: {robot, sequence, t (stamp), rx (view got it), sent (update
+                         // built), arrived (at the page), shown (drawn)}; wall-clock s, or ms for the page's
 };
 window.playmatesView = view;
 
@@ -60,9 +61,11 @@ function ensureCards(robots) {
           <div class="strategy">no saliencies yet</div><div class="chosen-strip"></div>
           <svg class="bars" width="100%" height="10"></svg>
         </div>
-        <div class="panel wide"><h3>Behaviour timeline</h3><svg class="timeline" width="100%" height="46"></svg></div>
+        <div class="panel wide"><h3>Behaviour timeline</h3><svg class="timeline" width="100%" height="62"></svg></div>
         <div class="panel wide"><h3>Learner's model and predictions</h3>
           <div class="stats">no model yet</div><svg class="grid" width="100%" height="10"></svg>
+          <div class="caption">red: predicted to sound, blue: silent (darker: more confident) · ● its own interactions,
+            ◆ the other robot's (filled: it sounded, hollow: silent) · ★ the decision</div>
           <div class="decision"></div></div>
       </div>`;
     main.appendChild(card);
@@ -71,7 +74,13 @@ function ensureCards(robots) {
 
 // ---- applying an update --------------------------------------------------------------------
 function apply(update) {
-  if (update.hello) ensureCards(update.hello.robots);
+  if (update.hello) {
+    if (view.updates > 0) {  // a reconnection: everything comes again
+      view.data = {};
+      $("#log tbody").innerHTML = "";
+    }
+    ensureCards(update.hello.robots);
+  }
   const changed = {};
   for (const [robot, parts] of Object.entries(update.robots || {})) {
     ensureCards([robot]);
@@ -95,7 +104,7 @@ function apply(update) {
   if (newRecords.length) drawLog(newRecords.map(([, r]) => r));
   const shown = now();
   for (const [robot, r] of newRecords) {
-    view.received.push({ robot, sequence: r.sequence, t: r.t, rx: r.rx, sent: update.sent, shown });
+    view.received.push({ robot, sequence: r.sequence, t: r.t, rx: r.rx, sent: update.sent, arrived: view.arrived, shown });
   }
   view.updates += 1;
   view.lastUpdate = shown;
@@ -108,7 +117,7 @@ function draw(robot, parts) {
   const d = robotData(robot);
   if (parts.has("image") || parts.has("blobs")) drawCamera(card, d);
   if (parts.has("timeline") || parts.has("interactions")) { drawHeader(card, d); drawTimeline(card, d); }
-  if (parts.has("saliencies") || parts.has("choices")) drawAttention(card, d);
+  if (parts.has("saliencies") || parts.has("choices") || parts.has("timeline")) drawAttention(card, d);
   if (parts.has("levels") || parts.has("sound_events") || parts.has("interactions")) drawSound(card, d);
   if (parts.has("predictions") || parts.has("model") || parts.has("decision") || parts.has("interactions")) drawModel(card, d, robot);
 }
@@ -158,7 +167,14 @@ function drawAttention(card, d) {
   const strip = $(".chosen-strip", card);
   strip.innerHTML = d.choices.slice(-40).map((c) =>
     `<span title="after #${c.interaction} (${esc(c.update_source)})" style="background:${STRATEGY_COLOURS[c.chosen] || "#666"}">${c.interaction}${c.update_source === "partner" ? "p" : ""}</span>`).join("");
-  if (!s) return;
+  if (!s) {
+    const last = d.timeline[d.timeline.length - 1];
+    const policy = d.interactions.length ? d.interactions[d.interactions.length - 1].strategy : "";
+    if (last && last.role === "partner") {
+      $(".strategy", card).textContent = `the partner demonstrates by a policy${policy ? ` (${policy})` : ""}, not by saliencies`;
+    }
+    return;
+  }
   const who = s.switcher
     ? `<b>${esc(s.switcher)}</b> chose <b data-chosen="${esc(s.chosen)}">${esc(s.chosen)}</b>`
     : `strategy <b data-chosen="${esc(s.chosen)}">${esc(s.chosen)}</b>`;
@@ -249,13 +265,13 @@ function drawTimeline(card, d) {
     if (r.t < t0) continue;
     parts.push(`<circle cx="${x(r.t).toFixed(1)}" cy="${barY + barH + 6}" r="3.5" fill="${r.sound ? "#d62828" : "#fff"}" stroke="#333"/>`);
   }
-  const seen = [...new Set(tl.map((s) => s.state))];
+  const seen = Object.keys(STATE_COLOURS).filter((s) => tl.some((x) => x.state === s));
   let lx = 0;
   for (const s of seen) {
-    parts.push(`<rect x="${lx}" y="${barY + barH + 14}" width="9" height="9" fill="${STATE_COLOURS[s] || "#888"}"/><text x="${lx + 12}" y="${barY + barH + 22}" font-size="10">${esc(s)}</text>`);
-    lx += 18 + s.length * 6;
+    parts.push(`<rect x="${lx}" y="${barY + barH + 14}" width="9" height="9" fill="${STATE_COLOURS[s]}"/><text x="${lx + 12}" y="${barY + barH + 22}" font-size="10">${esc(s.replace("_", " "))}</text>`);
+    lx += 20 + s.length * 5.6;
   }
-  parts.push(`<text x="${W - 2}" y="${barY + barH + 22}" font-size="10" text-anchor="end" fill="#777">${t0.toFixed(0)}–${t1.toFixed(0)} s sim · ● interaction (red: sound)</text>`);
+  parts.push(`<text x="0" y="${barY + barH + 36}" font-size="10" fill="#777">${t0.toFixed(0)}–${t1.toFixed(0)} s sim time · ● an interaction (red: it made a sound)</text>`);
   svg.innerHTML = parts.join("");
 }
 
@@ -284,16 +300,25 @@ function drawModel(card, d, robot) {
     parts.push(`<text transform="translate(${cx + 3},${topPad - 4}) rotate(-60)" font-size="9.5">${esc(shortAction(a))}</text>`);
   });
   p.objects.forEach((o, j) => parts.push(`<text x="${left - 4}" y="${topPad + j * cell + 15}" font-size="11" text-anchor="end">${esc(o)}</text>`));
+  // Confidences are the classifier's scores (an SVM's decision value): only their order means
+  // something here, so each group (predicted to sound or not) is shaded by its own range.
+  const range = (flag) => {
+    const v = p.cells.filter((c) => c[2] === flag && c[3] !== null).map((c) => c[3]);
+    return v.length ? [Math.min(...v), Math.max(...v)] : [0, 1];
+  };
+  const ranges = { true: range(true), false: range(false) };
   for (const [o, a, sound, conf] of p.cells) {
     const cx = left + col.get(a) * cell, cy = topPad + row.get(o) * cell;
-    const c = conf === null ? 0 : Math.max(0, Math.min(1, conf));
-    const fill = conf === null ? "#eee" : `rgb(${Math.round(255 - 200 * c)},${Math.round(255 - 150 * c)},${Math.round(255 - 60 * c)})`;
-    parts.push(`<rect class="cell${sound ? " sounds" : ""}" x="${cx}" y="${cy}" width="${cell - 2}" height="${cell - 2}" fill="${fill}" stroke="${sound ? "#d62828" : "#ddd"}" stroke-width="${sound ? 2 : 1}"><title>${esc(o)} · ${esc(a)}: ${sound ? "sound" : "no sound"} (confidence ${fmt(conf)})</title></rect>`);
+    const [lo, hi] = ranges[sound];
+    const c = conf === null ? 0 : hi > lo ? (conf - lo) / (hi - lo) : 1;
+    const fill = conf === null ? "#eee" : sound ? `rgba(214,40,40,${(0.35 + 0.6 * c).toFixed(2)})`
+      : `rgba(69,123,157,${(0.06 + 0.3 * c).toFixed(2)})`;
+    parts.push(`<rect class="cell${sound ? " sounds" : ""}" x="${cx}" y="${cy}" width="${cell - 2}" height="${cell - 2}" fill="${fill}" stroke="${sound ? "#9d0208" : "#ddd"}" stroke-width="1"><title>${esc(o)} · ${esc(a)}: ${sound ? "sound" : "no sound"} (confidence ${fmt(conf)})</title></rect>`);
   }
   const mark = (r, shape) => {
     if (!col.has(r.action) || !row.has(r.object_id)) return;
     const cx = left + col.get(r.action) * cell + (cell - 2) / 2, cy = topPad + row.get(r.object_id) * cell + (cell - 2) / 2;
-    const fill = r.sound ? "#d62828" : "#fff";
+    const fill = r.sound ? "#111" : "#fff";
     parts.push(shape === "own" ? `<circle cx="${cx - 4}" cy="${cy}" r="3.5" fill="${fill}" stroke="#222"/>`
       : `<rect x="${cx + 1}" y="${cy - 3}" width="6" height="6" transform="rotate(45 ${cx + 4} ${cy})" fill="${fill}" stroke="#222"/>`);
   };
@@ -303,8 +328,7 @@ function drawModel(card, d, robot) {
   if (dec && dec.valid && col.has(dec.action) && row.has(dec.object_id)) {
     parts.push(`<text x="${left + col.get(dec.action) * cell + 10}" y="${topPad + row.get(dec.object_id) * cell + 9}" font-size="10" text-anchor="middle">★</text>`);
   }
-  const h = topPad + p.objects.length * cell + 16;
-  parts.push(`<text x="0" y="${h - 3}" font-size="10" fill="#777">colour: confidence of sound · red frame: predicted to sound · ● own interaction, ◆ the other robot's (red: heard a sound) · ★ the decision</text>`);
+  const h = topPad + p.objects.length * cell + 2;
   svg.setAttribute("height", h);
   svg.setAttribute("width", Math.max(left + p.actions.length * cell + 10, 560));
   svg.innerHTML = parts.join("");
@@ -334,17 +358,15 @@ function connect() {
   const ws = new WebSocket(`${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`);
   const pill = $("#connection");
   ws.onopen = () => { view.connected = true; document.body.dataset.connected = "true"; pill.textContent = "live"; pill.className = "pill on"; };
-  ws.onmessage = (event) => apply(JSON.parse(event.data));
+  ws.onmessage = (event) => { view.arrived = now(); apply(JSON.parse(event.data)); };
   ws.onclose = () => {
+    // The page keeps showing what it had (a session's final state outlives its view); a
+    // new connection starts from everything again (see apply: hello).
     view.connected = false;
     document.body.dataset.connected = "false";
-    pill.textContent = "disconnected: retrying";
+    pill.textContent = "view stopped: last state shown, reconnecting…";
     pill.className = "pill off";
-    // A new connection starts from everything again: forget what this one had.
-    for (const robot of view.robots) view.data[robot] = null;
-    view.data = {};
-    $("#log tbody").innerHTML = "";
-    setTimeout(connect, 1000);
+    setTimeout(connect, 2000);
   };
 }
 connect();
