@@ -13,7 +13,8 @@ whole time. Printed:
   having drawn it (page draw time minus the view's receive time, one clock: the same host);
 - the view's messages in, updates and bytes out, frames encoded.
 
-With --screenshot, the page as the session ends (the README's picture).
+With --screenshot, the page after the learner's interaction --screenshot-at (the README's
+picture) and, beside it as ``*-end.png``, as the session ends.
 """
 
 from __future__ import annotations
@@ -47,10 +48,11 @@ def main() -> int:
     parser.add_argument("--budget", type=int, default=4)
     parser.add_argument("--rtf", type=float, default=1.5)
     parser.add_argument("--seed", type=int, default=2)
-    parser.add_argument("--screenshot", default="", help="PNG of the page when the session ends")
+    parser.add_argument("--screenshot", default="", help="PNG of the page during the session (and *-end.png)")
+    parser.add_argument("--screenshot-at", type=int, default=3, help="after the learner's interaction N (default 3)")
     args = parser.parse_args()
 
-    from support.browser import chromium
+    from support.browser import chromium, save_page
 
     from playmates.session import SessionConfig, run_session
     from playmates.view.process import ViewProcess
@@ -63,20 +65,31 @@ def main() -> int:
     view = ViewProcess(domain, [config.learner, config.partner], state / "view.log")
     url = view.wait_url()
     print(f"view at {url}; session in {state}")
-    with chromium(width=1500, height=1900) as browser:
+    with chromium(width=1500, height=1100) as browser:
         browser.get(url)
         started = time.monotonic()
         before = _stats(url)
-        result = run_session(config, lambda kind, data: print(f"  {kind}: {data.get('sequence', data.get('version', ''))}")
-                             if kind in ("interaction", "demonstration", "model") else None)
+        shot_due: list[float] = []
+
+        def on_event(kind: str, data: dict) -> None:
+            if kind in ("interaction", "demonstration", "model"):
+                print(f"  {kind}: {data.get('sequence', data.get('version', ''))}", flush=True)
+            if kind == "interaction" and data["sequence"] == args.screenshot_at:
+                shot_due.append(time.monotonic() + 4.0)  # the robot on its way home, the model retrained
+            if args.screenshot and shot_due and time.monotonic() > shot_due[0]:
+                time.sleep(0.5)  # the page draws what just arrived
+                save_page(browser, args.screenshot)
+                print(f"screenshot: {args.screenshot}", flush=True)
+                shot_due[0] = float("inf")
+
+        result = run_session(config, on_event)
         wall = time.monotonic() - started
         time.sleep(1.5)  # the last updates reach the page
         after = _stats(url)
         received = browser.execute_script("return window.playmatesView.received")
         if args.screenshot:
-            Path(args.screenshot).parent.mkdir(parents=True, exist_ok=True)
-            browser.save_screenshot(args.screenshot)
-            print(f"screenshot: {args.screenshot}")
+            end = save_page(browser, Path(args.screenshot).with_name(Path(args.screenshot).stem + "-end.png"))
+            print(f"screenshot: {end}")
     last = view.stop()
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     view_cpu = after["cpu_s"]  # all of the view's life; the graph's below excludes it

@@ -163,3 +163,46 @@ def test_a_port_in_use_is_refused_by_name():
         proc = start_playmates("view", "--local", "--port", str(port), name="playmates view")
         assert proc.wait_exit(60) == 1
     assert proc.count_lines(rf"cannot serve the page on 127.0.0.1:{port}: .*choose another --port") == 1
+
+
+def _bag(path):
+    """A bag of Jenny's: two interactions and a behaviour state, with the QoS their topics offer."""
+    from playmates_msgs.msg import BehaviourState
+    from rclpy.serialization import serialize_message
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from playmates.bag.types import message_definition, type_hash
+
+    zero = QosTime(0, 0)
+    latched = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,
+                  zero, zero, QosLiveliness.AUTOMATIC, zero, False)
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conns = {topic: writer.add_connection(topic, kind, msgdef=message_definition(kind), rihs01=type_hash(kind),
+                                          offered_qos_profiles=[latched])
+             for topic, kind in (("/jenny/interactions", "playmates_msgs/msg/Interaction"),
+                                 ("/jenny/behaviour/state", "playmates_msgs/msg/BehaviourState"))}
+    start = 1_700_000_000_000_000_000
+    state = BehaviourState(robot="jenny", role="partner", state="act", previous_state="approach", budget=2)
+    state.header.stamp.sec = 41
+    writer.write(conns["/jenny/behaviour/state"], start, bytes(serialize_message(state)))
+    for k in (1, 2):
+        msg = _interaction(k, sound=k == 2)
+        msg.robot, msg.strategy, msg.demonstration = "jenny", "goal-only", "goal"
+        writer.write(conns["/jenny/interactions"], start + k * 200_000_000, bytes(serialize_message(msg)))
+    writer.close()
+
+
+def test_a_bag_played_by_the_view_is_shown(browser, tmp_path):
+    _bag(tmp_path / "bag")
+    proc, url = _start_view("--play", str(tmp_path / "bag"), "--rate", "2")
+    try:
+        browser.get(url)
+        _wait(browser, "return document.querySelectorAll('#log tr[data-robot=jenny]').length === 2",
+              "the bag's two interactions")
+        assert "goal-only (goal)" in browser.find_element("css selector", "#log tr[data-robot=jenny]").text
+        _wait(browser, "return document.getElementById('robot-jenny').dataset.state === 'act'", "the bag's state")
+        proc.wait_for_line("the bag ended", timeout=30)
+    finally:
+        assert proc.stop() == 0

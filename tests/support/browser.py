@@ -1,9 +1,10 @@
 """A real headless browser for tests and benchmarks: Debian's chromium, driven by selenium.
 
-    from support.browser import chromium
+    from support.browser import chromium, save_page
 
     with chromium(tmp_path) as driver:
         driver.get(url)
+        save_page(driver, "page.png")
 
 Uses /usr/bin/chromium and /usr/bin/chromedriver (apt packages chromium and chromium-driver;
 scripts/bootstrap.sh installs them when run as root), never a browser or driver downloaded at
@@ -24,6 +25,18 @@ CHROMEDRIVER = "/usr/bin/chromedriver"
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--disable-dev-shm-usage")
+
+
+def save_page(driver: Any, path: Path | str) -> Path:
+    """A PNG of the whole page (the window made as tall as the page first)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    width = driver.get_window_size()["width"]
+    chrome = driver.execute_script("return window.outerHeight - window.innerHeight")
+    height = driver.execute_script("return document.documentElement.scrollHeight")
+    driver.set_window_size(width, height + chrome)
+    driver.save_screenshot(str(path))
+    return path
 
 
 @contextmanager
