@@ -104,8 +104,9 @@ def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) ->
     config = SessionConfig(setting=setting, strategy=strategy, budget=args.budget,
                            batch=args.budget, seed=args.seed + rep, rtf=args.rtf, domain_id=domain + _SLOT,
                            state_dir=tempfile.mkdtemp(prefix=f"table8-{setting}-{strategy}-{rep}-", dir=out))
-    if _SLOT:
-        config.sim_dir = f"/tmp/playmates-sim-{os.getpid()}"
+    # Its own servo ptys even alone: another session on this host (another table, a demo)
+    # would otherwise replace the links under /tmp/playmates-sim mid-run.
+    config.sim_dir = f"/tmp/playmates-sim-{os.getpid()}"
     run: dict[str, Any] = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
                            "budget": args.budget, "rtf": args.rtf}
     try:
