@@ -206,3 +206,21 @@ def test_a_bag_played_by_the_view_is_shown(browser, tmp_path):
         proc.wait_for_line("the bag ended", timeout=30)
     finally:
         assert proc.stop() == 0
+
+
+def test_sigterm_stops_the_view_and_the_bag_player_it_started(tmp_path):
+    import os
+
+    _bag(tmp_path / "bag")
+    proc, _url = _start_view("--play", str(tmp_path / "bag"), "--loop")
+
+    def player() -> list[int]:
+        children = f"/proc/{proc.pid}/task/{proc.pid}/children"
+        return [int(p) for p in open(children).read().split()] if os.path.exists(children) else []
+
+    (pid,) = wait_until(player, 20, what="the bag player started by the view")
+    assert "bag" in open(f"/proc/{pid}/cmdline").read()
+    proc.proc.send_signal(signal.SIGTERM)
+    assert proc.wait_exit(30) == 0
+    assert not os.path.exists(f"/proc/{pid}") or "Z" in open(f"/proc/{pid}/stat").read().split()[2], \
+        "the bag player outlived the view"
