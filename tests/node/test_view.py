@@ -94,6 +94,9 @@ def test_the_page_shows_both_robots_and_what_their_topics_say(view, browser, gra
     assert "Jimmy" in browser.find_element("id", "robot-jimmy").text
     assert "Jenny" in browser.find_element("id", "robot-jenny").text
     wait_until(lambda: pubs["interactions"].get_subscription_count() > 0, 20, what="the view subscribing")
+    # No services a tool could wait on in vain (rclpy 7.1.6's EventsExecutor answers none).
+    wait_until(lambda: "view" in endpoint.node.get_node_names(), 20, what="the view's node in the graph")
+    assert endpoint.node.get_service_names_and_types_by_node("view", "/") == []
 
     for robot, role, state in (("jimmy", "learner", "approach"), ("jenny", "partner", "wait_turn")):
         msg = BehaviourState(robot=robot, role=role, state=state, previous_state="observe", interaction=0,

@@ -53,9 +53,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="ROS_DOMAIN_ID to listen in (default: $ROS_DOMAIN_ID or 0)")
     p.add_argument("--image-rate", type=float, default=5.0,
                    help="camera frames per second sent to the page, per robot (default %(default)s)")
-    p.add_argument("--executor", choices=("events", "single"), default="events",
+    p.add_argument("--executor", choices=("events", "single"),
+                   default=os.environ.get("PLAYMATES_EXECUTOR", "").strip().lower() or "events",
                    help="rclpy executor of the view's node: events (rclpy's EventsExecutor, the default: "
-                   "less than half the CPU) or single (the SingleThreadedExecutor, for comparison)")
+                   "less than half the CPU) or single (the SingleThreadedExecutor, for comparison); "
+                   "default $PLAYMATES_EXECUTOR as for the nodes, else events")
     p.add_argument("--play", metavar="BAG", default="",
                    help="also play this bag (playmates bag play) and show it; the page stays after it ends")
     p.add_argument("--rate", type=float, default=1.0, help="with --play: speed factor (default 1)")
@@ -76,6 +78,8 @@ def _check(args: argparse.Namespace) -> None:
         raise ViewError(f"--image-rate must be positive, got {args.image_rate:g}")
     if args.play and not Path(args.play).exists():
         raise ViewError(f"--play {args.play}: no such bag; give a bag directory (playmates physical record --out)")
+    if args.executor not in ("events", "single"):
+        raise ViewError(f"executor {args.executor!r} ($PLAYMATES_EXECUTOR) is not events or single")
     if args.rate <= 0:
         raise ViewError(f"--rate must be positive, got {args.rate:g}")
 

@@ -32,6 +32,7 @@ from playmates_ros.records import record_from_msg
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Image
@@ -100,7 +101,10 @@ class ViewNode:
         rclpy.init(args=[], context=self.context, domain_id=domain_id,
                    signal_handler_options=SignalHandlerOptions.NO)
         try:
-            self.node = Node(name, context=self.context)
+            # No services: the view has no parameters to serve, and rclpy 7.1.6's EventsExecutor
+            # never answers a service (fixed in 7.1.11), so a tool asking would wait in vain.
+            self.node = Node(name, context=self.context, start_parameter_services=False,
+                             parameter_overrides=[Parameter("start_type_description_service", value=False)])
         except Exception as exc:
             self.context.try_shutdown()
             raise ViewError(f"cannot make the view's ROS node {name!r}: {exc}") from exc
