@@ -20,13 +20,13 @@ picture) and, beside it as ``*-end.png``, as the session ends.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import sys
 import tempfile
 import time
 import urllib.request
-import json
 from pathlib import Path
 
 import numpy as np
