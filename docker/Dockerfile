@@ -25,9 +25,10 @@ ENV DEBIAN_FRONTEND=noninteractive \
 
 # What rosdep does not bring: pip (for rosdep's -pip keys and the core), PortAudio's library
 # (sounddevice loads it at run time), socat (the simulated servo bus between containers), the
-# core's plotting and progress-bar libraries (its CLI). The middleware is Jazzy's default, Fast
-# DDS (in the base image), the one the pip wheels of rclpy bring too; the profile above gives it
-# a 16 MB shared-memory segment for camera images (docs/runtime.md).
+# core's plotting and progress-bar libraries and the live view's web server (its CLI). The
+# middleware is Jazzy's default, Fast DDS (in the base image), the one the pip wheels of rclpy
+# bring too; the profile above gives it a 16 MB shared-memory segment for camera images
+# (docs/runtime.md).
 # Versions are not pinned (hadolint DL3008), like the ros:jazzy image's own: they follow
 # Ubuntu 24.04 and the Jazzy sync that the base image is built from.
 # hadolint ignore=DL3008
@@ -37,6 +38,7 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
       socat \
       python3-matplotlib \
       python3-tqdm \
+      python3-aiohttp \
     && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /opt/playmates

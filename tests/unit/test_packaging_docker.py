@@ -40,6 +40,7 @@ IMAGE_SOURCES = {
     "matplotlib": ("apt", "python3-matplotlib"),
     "pyyaml": ("rosdep", "python3-yaml"),
     "tqdm": ("apt", "python3-tqdm"),
+    "aiohttp": ("apt", "python3-aiohttp"),
     "ros-jazzy-rclpy": ("none", "the pip wheels of rclpy; ROS's own rclpy from apt is in the image"),
     "ros-jazzy-common-interfaces": ("none", "the pip wheels of the interfaces; rosdep installs them from apt"),
     "rosbags": ("rosdep", "python3-rosbags-pip"),
