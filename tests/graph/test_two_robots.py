@@ -1,9 +1,11 @@
-"""The whole two-robot graph on simulated hardware: 13 processes over DDS on loopback.
+"""The whole two-robot graph on simulated hardware: 12 nodes and the simulated hardware over DDS.
 
 One session of Jimmy (stimulus enhancement) learning from Jenny (who always shows the goal),
-recorded as a bag. Midway, Jimmy's behaviour and learner nodes are killed (SIGKILL) and the
-launcher respawns them. The test checks what a user of the robots would: every interaction
-recorded exactly once and in order, outcomes that agree with what the world physically decided,
+recorded as a bag, with each robot's nodes in two container processes (graphs/sim.yaml): the
+hardware (dynamixel, blob and sound detectors) and the learning (behaviour, relay, learner).
+Midway, Jimmy's learning container (his behaviour, partner relay and learner nodes) is killed
+(SIGKILL) and the launcher respawns it. The test checks what a user of the robots would:
+every interaction recorded exactly once and in order, outcomes that agree with what the world physically decided,
 saliency updates that follow Table 6's stimulus-enhancement rule, a trained model scored over the
 72 test cases, and that replaying the bag into a fresh learner gives the very same model. A plain
 rclpy node in a separate Python that has only the ROS 2 wheels from PyPI and playmates_msgs
@@ -71,10 +73,10 @@ def session(tmp_path_factory, plain_python):
     killed: list[str] = []
 
     def on_event(kind, data):
-        # After Jimmy's first interaction: a crash of his behaviour and learner nodes.
+        # After Jimmy's first interaction: a crash of the process of his behaviour and learner.
         if kind == "interaction" and data["sequence"] == 1 and not killed:
             log = Path(config.state_dir) / "launch.log"
-            for label in ("jimmy/behaviour", "jimmy/learner"):
+            for label in ("jimmy/learning",):
                 pid = _pid(log, label)
                 assert pid is not None, f"no pid of {label} in {log}"
                 os.kill(pid, signal.SIGKILL)
@@ -97,9 +99,9 @@ def session(tmp_path_factory, plain_python):
 
 def test_session_completes_with_every_interaction_once_and_in_order(session):
     result, killed, _bag, _plain = session
-    assert killed == ["jimmy/behaviour", "jimmy/learner"]
+    assert killed == ["jimmy/learning"]
     log = Path(result.log_path).read_text()
-    assert log.count("respawning in") >= 2 and "resumed session" in log, "the killed nodes did not come back"
+    assert log.count("respawning in") >= 1 and "resumed session" in log, "the killed nodes did not come back"
     assert result.completed, f"session incomplete: {result.failures[-3:]}; see {result.log_path}"
     assert [r["sequence"] for r in result.interactions] == list(range(1, BUDGET + 1))
     assert [r["sequence"] for r in result.demonstrations][:BUDGET - 1] == list(range(1, BUDGET))

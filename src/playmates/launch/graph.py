@@ -35,7 +35,8 @@ TOP_KEYS = {
     "nodes": "the list of entries",
 }
 COMMON_KEYS = {"name", "env", "required", "respawn", "respawn_delay", "respawn_max_retries", "if", "unless"}
-NODE_KEYS = COMMON_KEYS | {"executable", "package", "module", "namespace", "parameters", "remappings", "arguments"}
+NODE_KEYS = COMMON_KEYS | {"executable", "package", "module", "namespace", "parameters", "remappings", "arguments",
+                           "container"}
 PROCESS_KEYS = COMMON_KEYS | {"command", "cwd"}
 GROUP_KEYS = {"nodes", "for_each", "namespace", "if", "unless"}
 ARGUMENT_KEYS = {"default", "description", "choices"}
@@ -89,6 +90,8 @@ class NodeSpec:
     respawn_delay: float = 1.0
     respawn_max_retries: int = -1
     where: str = ""
+    #: The container process this node runs in with others (playmates.launch.containers), or "".
+    container: str = ""
 
     @property
     def full_name(self) -> str:
@@ -561,6 +564,9 @@ class _Resolver:
                 if not topic or any(c.isspace() for c in topic) or ":=" in topic:
                     raise LaunchError(f"{here}: remapping {source!r} -> {target!r} is not a topic name")
         arguments = [self._text(a, sub, f"{here}.arguments") for a in entry.get("arguments", [])]
+        container = self._text(entry.get("container", ""), sub, f"{here}.container").strip()
+        if container and not container.startswith("/"):
+            container = join_namespace(namespace, container, here)  # relative: in the node's namespace
         return NodeSpec(
             name=name,
             namespace=namespace,
@@ -570,6 +576,7 @@ class _Resolver:
             parameters=tuple(parameters),
             remappings=tuple(remappings),
             arguments=tuple(arguments),
+            container=container,
             **self._common(entry, sub, here),
         )
 
@@ -723,4 +730,6 @@ def load_graph(
         seen[key] = entry.where
     if not entries:
         raise LaunchError(f"{desc.path}: no entry is left after the 'if:'/'unless:' conditions and arguments {values}")
-    return Graph(desc.path, desc.name, desc.description, values, tuple(entries), root_paths)
+    from playmates.launch.containers import compose
+
+    return Graph(desc.path, desc.name, desc.description, values, compose(entries), root_paths)

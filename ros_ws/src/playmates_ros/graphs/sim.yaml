@@ -22,6 +22,8 @@ arguments:
   sim_dir: {default: /tmp/playmates-sim, description: "where the sim links the servo ptys (<sim_dir>/<robot>/ttyDXL); one per graph running at once"}
   hand_over: {default: outcome, description: "when the turn passes on: outcome (the other robot sets off while this one drives home) or home"}
   sim_args: {default: "", description: extra arguments for playmates sim (e.g. faults)}
+  hardware_container: {default: hardware, description: "the process (playmates_ros.container) a robot's dynamixel, blob_detector and sound_detector share: <robot>/hardware; empty: a process per node"}
+  learning_container: {default: learning, description: "the process a robot's behaviour, partner_relay and learner share: <robot>/learning; empty: a process per node"}
 nodes:
   - name: sim
     command: "playmates sim --setting ${setting} --robots ${learner} ${partner} --rtf ${rtf} --camera-size ${camera_size} --fps ${fps} --seed ${seed} --link-dir ${sim_dir} ${sim_args}"
@@ -32,15 +34,21 @@ nodes:
         parameters:
           - {robot: "${robot}", port: "${sim_dir}/${robot}/ttyDXL", port_wait: 30.0, use_sim_time: true,
              latency_ms: "${latency_ms}"}
+        container: ${hardware_container}
         respawn: true
         respawn_delay: 1.0
-        respawn_max_retries: 5
       - executable: blob_detector
         parameters:
           - {use_sim_time: true}
+        container: ${hardware_container}
+        respawn: true
+        respawn_delay: 1.0
       - executable: sound_detector
         parameters:
           - {use_sim_time: true}
+        container: ${hardware_container}
+        respawn: true
+        respawn_delay: 1.0
   - namespace: ${learner}
     nodes:
       - executable: behaviour
@@ -49,15 +57,20 @@ nodes:
              first: "${learner}", budget: "${budget}", seed: "${seed}", use_sim_time: true,
              hand_over: "${hand_over}",
              state_file: "${state_dir}/${learner}-behaviour.json", fresh: "${fresh}"}
+        container: ${learning_container}
         respawn: true          # killed mid-session, it resumes from its session file
         respawn_delay: 1.0
       - executable: partner_relay
         parameters:
           - {partner: "${partner}", use_sim_time: true}
+        container: ${learning_container}
+        respawn: true
+        respawn_delay: 1.0
       - executable: learner
         parameters:
           - {robot: "${learner}", batch: "${batch}", evaluate: true, use_sim_time: true,
              journal: "${state_dir}/${learner}-journal.jsonl", fresh: "${fresh}"}
+        container: ${learning_container}
         respawn: true          # killed mid-session, it resumes from its journal
         respawn_delay: 1.0
   - namespace: ${partner}
@@ -68,12 +81,19 @@ nodes:
              environment: "${setting}", partner: "${learner}", first: "${learner}",
              budget: "${budget}", seed: "${seed}", use_sim_time: true, hand_over: "${hand_over}",
              state_file: "${state_dir}/${partner}-behaviour.json", fresh: "${fresh}"}
+        container: ${learning_container}
+        respawn: true
+        respawn_delay: 1.0
       - executable: partner_relay
         parameters:
           - {partner: "${learner}", use_sim_time: true}
+        container: ${learning_container}
+        respawn: true
+        respawn_delay: 1.0
       - executable: learner       # Jenny journals (and so acknowledges) her own interactions too
         parameters:
           - {robot: "${partner}", batch: "${batch}", evaluate: true, use_sim_time: true,
              journal: "${state_dir}/${partner}-journal.jsonl", fresh: "${fresh}"}
+        container: ${learning_container}
         respawn: true
         respawn_delay: 1.0
