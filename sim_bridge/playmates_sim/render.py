@@ -16,6 +16,7 @@ API::
         lighting=Lighting(level=1.0, gradient=0.4),    # level 0 = dark frame; gradient: uneven
         noise=4.0,                                     # sensor noise, std in 8-bit units
         occluders=[Occluder(0.6, 0.1, 0.03, 0.3)],     # vertical boards (e.g. a partner's arm)
+        surfaces=[Surface(0.9, 0.0, 1.6, 1.2, WOOD)],   # flat things on the floor: tables, books
         rng=np.random.default_rng(1),
     )
     result.image        # (H, W, 3) uint8 BGR, what camera/image_raw carries (encoding bgr8)
@@ -30,6 +31,15 @@ fraction (visible pixels / pixels of the whole silhouette with nothing in front 
 border), the size class, and the true bearing and floor distance in the perception
 conventions (playmates.perception.camera). The camera is an ideal pinhole: distortion
 coefficients of the camera model are ignored here.
+
+A room other than the default grey one: ``Surface`` lays a flat rectangle or ellipse on the
+floor in the world frame (a wooden or patterned table top, a book, cardboard, a hand), with a
+``Texture`` (plain, wood grain in planks, gingham check, a print of dots) drawn from a tile
+that is generated once from its seed; ``labels`` marks surface k's pixels ``SURFACE_LABEL - k``.
+``Lighting.tint`` (BGR gains: the colour of the light, or a camera's white balance away from
+the one the templates were made with) and ``Lighting.vignette`` (gain 1 - v * r^2, r = 1 in
+the image corners) change the light further; ``camera_effects`` adds lens blur and JPEG. With
+none of these given, frames are exactly those of the grey room.
 """
 
 from __future__ import annotations
@@ -84,6 +94,109 @@ class Occluder:
     bottom: float = 0.0  # height of its lower edge above the floor (an arm hangs above it)
 
 
+#: ``labels`` value of surface 0; surface k is ``SURFACE_LABEL - k``.
+SURFACE_LABEL = -3
+
+
+@dataclass(frozen=True)
+class Texture:
+    """How a surface looks: ``kind`` "plain", "wood", "check" or "print".
+
+    ``colour`` is the main BGR colour; ``colour2`` the second one (late wood, the check's dark
+    squares, the print's dots); ``scale`` the pattern's period in metres (wood: ring spacing;
+    check: square side; print: dot spacing); ``seed`` makes the pattern repeatable.
+    """
+
+    kind: str = "plain"
+    colour: tuple[int, int, int] = (150, 150, 150)
+    colour2: tuple[int, int, int] | None = None
+    scale: float = 0.01
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("plain", "wood", "check", "print"):
+            raise ValueError(f"texture kind {self.kind!r}: use plain, wood, check or print")
+        if not self.scale > 0:
+            raise ValueError(f"texture scale must be > 0 m, got {self.scale!r}")
+
+
+@dataclass(frozen=True)
+class Surface:
+    """A flat rectangle (or ellipse) lying on the floor, centred at world (x, y), ``length`` along ``yaw``."""
+
+    x: float
+    y: float
+    length: float
+    width: float
+    texture: Texture = Texture()
+    yaw: float = 0.0
+    shape: str = "rect"  # or "ellipse"
+    name: str = ""  # what it is (table, book, ...), for the ground truth
+
+
+#: Texture tiles cover this many metres and repeat; 1 px = 1 mm.
+_TILE_M = 0.512
+_TILE_PX = 512
+
+
+def _texture_tile(texture: Texture) -> np.ndarray:
+    """The (512, 512, 3) float32 BGR tile of a texture (1 mm per pixel, repeating)."""
+    rng = np.random.default_rng(texture.seed)
+    c1 = np.asarray(texture.colour, np.float32)
+    c2 = np.asarray(texture.colour2 if texture.colour2 is not None else texture.colour, np.float32)
+    n = _TILE_PX
+    u, v = np.meshgrid(np.arange(n, dtype=np.float32) * (_TILE_M / n), np.arange(n, dtype=np.float32) * (_TILE_M / n))
+    if texture.kind == "plain":
+        return np.broadcast_to(c1, (n, n, 3)).astype(np.float32)
+    if texture.kind == "wood":
+        # Planks 128 mm wide along u; in each, growth rings across it, warped along its length.
+        plank = np.floor(v / 0.128)
+        offset = rng.uniform(0, 1, 16)[plank.astype(int) % 16]
+        k = 2 * np.pi / _TILE_M
+        warp = (0.006 * np.sin(k * u + 6.0 * offset) + 0.002 * np.sin(4 * k * u + 2.0)
+                + 0.001 * np.sin(9 * k * u + 11.0 * offset))
+        phase = (v + warp) / texture.scale + 5.0 * offset
+        frac = phase - np.floor(phase)
+        late = np.clip((frac - 0.55) / 0.2, 0.0, 1.0) * np.clip((1.0 - frac) / 0.15, 0.0, 1.0)
+        fine = rng.normal(0.0, 1.0, (n, n)).astype(np.float32)
+        fine = cv2.GaussianBlur(fine, (0, 0), sigmaX=6.0, sigmaY=0.8) * 0.35  # streaks along the grain
+        w = np.clip(late + 0.25 * fine, 0.0, 1.0)[..., None]
+        tint = (1.0 + 0.06 * (offset - 0.5))[..., None]
+        tile = (c1 * (1 - w) + c2 * w) * tint
+        seam = (v % 0.128) < 0.0015
+        tile[seam] *= 0.55
+        return tile.astype(np.float32)
+    if texture.kind == "check":
+        a = (np.floor(u / texture.scale) % 2).astype(np.float32)
+        b = (np.floor(v / texture.scale) % 2).astype(np.float32)
+        w = (0.5 * (a + b))[..., None]  # gingham: light, mixed and dark squares
+        return (c1 * (1 - w) + c2 * w).astype(np.float32)
+    # print: dots of colour2 on colour, scattered on a jittered grid.
+    tile = np.broadcast_to(c1, (n, n, 3)).astype(np.float32).copy()
+    step = max(2, int(round(texture.scale * n / _TILE_M)))
+    for gy in range(0, n, step):
+        for gx in range(0, n, step):
+            cx, cy = gx + rng.uniform(0, step), gy + rng.uniform(0, step)
+            r = rng.uniform(0.15, 0.35) * step
+            for dx in (-n, 0, n):
+                for dy in (-n, 0, n):
+                    cv2.circle(tile, (int(cx + dx), int(cy + dy)), int(r), tuple(float(x) for x in c2), -1, cv2.LINE_AA)
+    return tile
+
+
+def camera_effects(image: np.ndarray, blur: float = 0.0, jpeg_quality: int | None = None) -> np.ndarray:
+    """What a webcam adds after the sensor: lens blur (Gaussian sigma in px) and JPEG compression."""
+    out = image
+    if blur > 0:
+        out = cv2.GaussianBlur(out, (0, 0), blur)
+    if jpeg_quality is not None:
+        ok, data = cv2.imencode(".jpg", out, [cv2.IMWRITE_JPEG_QUALITY, int(jpeg_quality)])
+        if not ok:
+            raise RuntimeError("JPEG encoding failed")
+        out = cv2.imdecode(data, cv2.IMREAD_COLOR)
+    return out
+
+
 @dataclass(frozen=True)
 class CameraPose:
     """The robot's pose on the floor (world frame) and its neck tilt (rad, positive down)."""
@@ -108,6 +221,12 @@ class Lighting:
     direction: float = 0.0
     ambient: float = 0.35
     light: tuple[float, float, float] = (0.3, 0.5, 1.0)
+    tint: tuple[float, float, float] = (1.0, 1.0, 1.0)  # BGR gains: colour of the light / white balance
+    vignette: float = 0.0  # gain falls to 1 - vignette in the image corners
+
+    @property
+    def tinted(self) -> bool:
+        return tuple(self.tint) != (1.0, 1.0, 1.0)
 
 
 @dataclass(frozen=True)
@@ -147,7 +266,8 @@ class Renderer:
 
     # -- the empty room ----------------------------------------------------------------------
     def _gain(self, lighting: Lighting) -> np.ndarray:
-        key = ("gain", round(lighting.level, 3), round(lighting.gradient, 3), round(lighting.direction, 3))
+        key = ("gain", round(lighting.level, 3), round(lighting.gradient, 3), round(lighting.direction, 3),
+               round(lighting.vignette, 3))
         gain = self._cache.get(key)
         if gain is None:
             cam = self.camera
@@ -155,17 +275,17 @@ class Renderer:
             v = (np.arange(cam.height, dtype=np.float32) / max(cam.height - 1, 1) - 0.5) * 2
             along = math.cos(lighting.direction) * u[None, :] + math.sin(lighting.direction) * v[:, None]
             gain = (lighting.level * (1.0 + lighting.gradient * along)).astype(np.float32)
+            if lighting.vignette:
+                gain = gain * (1.0 - lighting.vignette * 0.5 * (u[None, :] ** 2 + v[:, None] ** 2))
             gain = np.clip(gain, 0.0, None)
             self._cache[key] = gain
         return gain
 
-    def _room(self, tilt: float, lighting: Lighting) -> np.ndarray:
-        key = ("room", round(tilt, 3), round(lighting.level, 3), round(lighting.gradient, 3),
-               round(lighting.direction, 3))
-        room = self._cache.get(key)
-        if room is None:
-            if len(self._cache) > 64:
-                self._cache.clear()
+    def _floor(self, tilt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Per pixel at a neck tilt: floor mask, where its ray meets the floor (base x, y), distance shade, skirting."""
+        key = ("floor", round(tilt, 3))
+        geo = self._cache.get(key)
+        if geo is None:
             cam = self.camera
             u, v = np.meshgrid(np.arange(cam.width, dtype=np.float64), np.arange(cam.height, dtype=np.float64))
             rays = np.stack(((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, np.ones_like(u)), axis=-1)
@@ -174,28 +294,90 @@ class Renderer:
             z0 = cam.camera_position(tilt)[2]
             with np.errstate(divide="ignore", invalid="ignore"):
                 floor_range = np.where(rays[..., 2] < 0, z0 * horizontal / -rays[..., 2], np.inf)
+                t = np.where(rays[..., 2] < 0, z0 / -rays[..., 2], 0.0)
             floor = floor_range < self.wall_distance
             # Floor darkens a little with distance; the wall has a skirting board at its foot.
             shade_floor = np.clip(1.05 - 0.12 * floor_range, 0.7, 1.05)[..., None]
             wall_height = z0 + self.wall_distance * rays[..., 2] / np.maximum(horizontal, 1e-9)
             skirting = (~floor) & (wall_height < 0.06)
+            cam_x = cam.camera_position(tilt)[0]
+            xb = np.where(floor, cam_x + t * rays[..., 0], 0.0)
+            yb = np.where(floor, t * rays[..., 1], 0.0)
+            geo = (floor, xb, yb, shade_floor, skirting)
+            self._cache[key] = geo
+        return geo
+
+    def _room(self, tilt: float, lighting: Lighting) -> np.ndarray:
+        key = ("room", round(tilt, 3), round(lighting.level, 3), round(lighting.gradient, 3),
+               round(lighting.direction, 3), round(lighting.vignette, 3), tuple(round(t, 4) for t in lighting.tint))
+        room = self._cache.get(key)
+        if room is None:
+            if len(self._cache) > 64:
+                self._cache.clear()
+            floor, _xb, _yb, shade_floor, skirting = self._floor(tilt)
             img = np.where(floor[..., None], FLOOR_BGR * shade_floor, WALL_BGR)
             img = np.where(skirting[..., None], SKIRTING_BGR, img)
             img = img * self._gain(lighting)[..., None]
+            if lighting.tinted:
+                img = img * np.asarray(lighting.tint, np.float32)
             room = np.clip(img, 0, 255).astype(np.uint8)
             self._cache[key] = room
         return room
 
+    def _tile(self, texture: Texture) -> np.ndarray:
+        key = ("tile", texture)
+        tile = self._cache.get(key)
+        if tile is None:
+            tile = self._cache[key] = _texture_tile(texture)
+        return tile
+
+    def _draw_surfaces(self, image: np.ndarray, labels: np.ndarray, surfaces: Sequence[Surface], pose: CameraPose,
+                       lighting: Lighting) -> None:
+        floor, xb, yb, shade_floor, _skirting = self._floor(pose.neck_tilt)
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        wx = pose.x + c * xb - s * yb
+        wy = pose.y + s * xb + c * yb
+        gain = self._gain(lighting)[..., None] * shade_floor
+        if lighting.tinted:
+            gain = gain * np.asarray(lighting.tint, np.float32)
+        scale = _TILE_PX / _TILE_M
+        for k, surf in enumerate(surfaces):
+            cy, sy = math.cos(surf.yaw), math.sin(surf.yaw)
+            du, dv = wx - surf.x, wy - surf.y
+            lu = cy * du + sy * dv
+            lv = -sy * du + cy * dv
+            if surf.shape == "ellipse":
+                inside = floor & ((lu / (surf.length / 2)) ** 2 + (lv / (surf.width / 2)) ** 2 <= 1.0)
+            else:
+                inside = floor & (np.abs(lu) <= surf.length / 2) & (np.abs(lv) <= surf.width / 2)
+            if not inside.any():
+                continue
+            count = int(np.count_nonzero(inside))
+            # remap wants 2-D maps under 32767 a side: lay the pixels out in rows of 1024.
+            rows = -(-count // 1024)
+            mu = np.zeros(rows * 1024, np.float32)
+            mv = np.zeros(rows * 1024, np.float32)
+            mu[:count] = (lu[inside] + surf.length) * scale % _TILE_PX
+            mv[:count] = (lv[inside] + surf.width) * scale % _TILE_PX
+            colour = cv2.remap(self._tile(surf.texture), mu.reshape(rows, 1024), mv.reshape(rows, 1024),
+                               cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
+            image[inside] = np.clip(colour.reshape(-1, 3)[:count] * gain[inside], 0, 255).astype(np.uint8)
+            labels[inside] = SURFACE_LABEL - k
+
     # -- one frame --------------------------------------------------------------------------
     def render(self, objects: Sequence[SceneObject], pose: CameraPose, lighting: Lighting = Lighting(),
                noise: float = 0.0, occluders: Sequence[Occluder] = (),
-               rng: np.random.Generator | None = None) -> RenderResult:
+               rng: np.random.Generator | None = None, surfaces: Sequence[Surface] = ()) -> RenderResult:
         """Draw one frame; see the module docstring."""
         cam = self.camera
         tilt = pose.neck_tilt
         image = self._room(tilt, lighting).copy()
         gain = self._gain(lighting)
+        if lighting.tinted:
+            gain = gain[..., None] * np.asarray(lighting.tint, np.float32)
         labels = np.full((cam.height, cam.width), -1, np.int16)
+        if surfaces:
+            self._draw_surfaces(image, labels, surfaces, pose, lighting)
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
 
         def to_base(x: float, y: float) -> tuple[float, float]:
@@ -311,7 +493,7 @@ class Renderer:
         spec = np.clip((nx * hx + ny * hy + nz * hz) / hn, 0.0, 1.0) ** 40 * 90.0
         shade = ambient + (1 - ambient) * lambert
         g = gain[cv0:cv1, cu0:cu1]
-        pixel = (colour[None, None, :] * shade[..., None] + spec[..., None]) * g[..., None]
+        pixel = (colour[None, None, :] * shade[..., None] + spec[..., None]) * (g[..., None] if g.ndim == 2 else g)
         region = image[cv0:cv1, cu0:cu1]
         region[inside_c] = np.clip(pixel[inside_c], 0, 255).astype(np.uint8)
         labels[cv0:cv1, cu0:cu1][inside_c] = index
@@ -343,7 +525,8 @@ class Renderer:
         cv2.fillConvexPoly(mask, poly - (x0, y0), 1)
         sel = mask.astype(bool)
         region = image[y0:y1, x0:x1]
-        region[sel] = np.clip(colour[None, :] * gain[y0:y1, x0:x1][sel][:, None], 0, 255).astype(np.uint8)
+        g = gain[y0:y1, x0:x1][sel]
+        region[sel] = np.clip(colour[None, :] * (g[:, None] if g.ndim == 1 else g), 0, 255).astype(np.uint8)
         labels[y0:y1, x0:x1][sel] = -2
 
 

@@ -100,3 +100,50 @@ def test_palette_and_resolution():
     assert {"pink", "blue", "green", "orange"} <= set(PALETTE)
     bgr = Renderer(CAMERA).render([SceneObject(0.7, 0.0, (10, 200, 10), 0.06)], CameraPose(0, 0, 0, 0.5))
     assert bgr.truth[0].colour == "" and bgr.truth[0].visible_pixels > 0
+
+
+def test_surfaces_lie_on_the_floor_in_the_world_frame(renderer):
+    from playmates_sim.render import SURFACE_LABEL, Surface, Texture
+
+    pose = CameraPose(0, 0, 0, 0.5)
+    book = Surface(0.7, 0.1, 0.2, 0.15, Texture("plain", (50, 80, 125)), name="book")
+    frame = renderer.render([BALL], pose, surfaces=[book])
+    on_book = frame.labels == SURFACE_LABEL
+    assert on_book.any() and not np.any(frame.labels[on_book] >= 0)
+    # The ball rests on the book: it hides part of it, and the book's pixels carry its colour.
+    assert np.count_nonzero(frame.labels == 0) == renderer.render([BALL], pose).truth[0].visible_pixels
+    mean = frame.image[on_book].mean(axis=0)
+    assert mean[2] > mean[1] > mean[0]  # brown: red over green over blue
+    # Turning the robot moves the book through the image as the world would.
+    turned = renderer.render([], CameraPose(0, 0, 0.2, 0.5), surfaces=[book])
+    cols = np.nonzero((turned.labels == SURFACE_LABEL).any(axis=0))[0]
+    assert cols.mean() > np.nonzero(on_book.any(axis=0))[0].mean() + 50
+
+
+def test_textures_tint_and_vignette(renderer):
+    from playmates_sim.render import Surface, Texture, camera_effects
+
+    pose = CameraPose(0, 0, 0, 0.5)
+    wood = Surface(0.9, 0.0, 2.0, 2.0, Texture("wood", (105, 155, 200), (75, 120, 170), 0.008, seed=1))
+    table = renderer.render([], pose, surfaces=[wood]).image
+    again = Renderer(CAMERA).render([], pose, surfaces=[wood]).image
+    assert np.array_equal(table, again)  # the grain comes from the seed
+    assert table[300:, :, 2].std() > 4  # grain, not a flat colour
+    warm = renderer.render([], pose, Lighting(tint=(0.9, 1.0, 1.1)), surfaces=[wood]).image.astype(float)
+    ratio = warm.reshape(-1, 3).mean(axis=0) / table.astype(float).reshape(-1, 3).mean(axis=0)
+    assert ratio[0] == pytest.approx(0.9, abs=0.02) and ratio[2] > 1.05
+    vignetted = renderer.render([], pose, Lighting(vignette=0.4)).image.astype(float)
+    plain = renderer.render([], pose).image.astype(float)
+    assert vignetted[:40, :40].mean() < 0.8 * plain[:40, :40].mean()
+    assert vignetted[230:250, 310:330].mean() == pytest.approx(plain[230:250, 310:330].mean(), rel=0.02)
+    jpeg = camera_effects(table, blur=0.8, jpeg_quality=80)
+    assert jpeg.shape == table.shape and 0 < np.abs(jpeg.astype(int) - table).mean() < 6
+
+
+def test_default_frames_do_not_change_with_the_new_options():
+    pose = CameraPose(0.1, 0.05, 0.1, 0.45)
+    a = Renderer(CAMERA).render([BALL], pose, Lighting(0.8, 0.3), noise=3.0, occluders=[Occluder(0.5, 0.05, 0.02, 0.4)],
+                        rng=np.random.default_rng(1))
+    b = Renderer(CAMERA).render([BALL], pose, Lighting(0.8, 0.3, tint=(1.0, 1.0, 1.0), vignette=0.0), noise=3.0,
+                        occluders=[Occluder(0.5, 0.05, 0.02, 0.4)], rng=np.random.default_rng(1), surfaces=())
+    assert np.array_equal(a.image, b.image) and np.array_equal(a.labels, b.labels)
