@@ -14,6 +14,8 @@ API::
     room = synth.room_noise(rng, 16000, 5.0, level_dbfs=-50)   # pink/brown background
     whine = synth.servo_whine(rng, 16000, 1.0, speed=3.0)      # AX-12 whine; pitch with speed
     clap = synth.clap(rng, 16000)
+    knock = synth.knock(rng, 16000, knocks=3)                  # knuckles on a wooden table
+    fan = synth.fan_noise(rng, 16000, 5.0, level_dbfs=-40)     # a desk fan / computer fan
     speech = synth.speech("hello Jimmy", 16000)                 # needs espeak-ng
     audio = synth.mix_at(room, rattle, at=1.0, sample_rate=16000)
     for block in synth.chunks(synth.to_int16(audio), 512): ...
@@ -153,6 +155,44 @@ def clap(rng: np.random.Generator, sample_rate: int, level_dbfs: float = -20.0) 
     head = out[: int(0.03 * sample_rate)]
     gain = db_to_rms(level_dbfs) / (math.sqrt(float(np.mean(head ** 2))) or 1.0)
     return (out * gain).astype(np.float32)
+
+
+def knock(rng: np.random.Generator, sample_rate: int, knocks: int = 3, level_dbfs: float = -20.0) -> np.ndarray:
+    """Knuckles on a wooden table: ``knocks`` thuds 0.12-0.25 s apart, each a few damped wood modes
+    (150-900 Hz) and a short click; ``level_dbfs`` is the RMS of the loudest 30 ms of a thud."""
+    gap = [float(rng.uniform(0.12, 0.25)) for _ in range(max(knocks - 1, 0))]
+    n = int((sum(gap) + 0.15) * sample_rate)
+    out = np.zeros(n, np.float64)
+    tail = np.arange(int(0.12 * sample_rate)) / sample_rate
+    t = 0.0
+    for k in range(knocks):
+        thud = np.zeros(len(tail))
+        for _ in range(int(rng.integers(3, 6))):
+            f = rng.uniform(150, 900)
+            thud += rng.uniform(0.3, 1.0) * np.sin(2 * np.pi * f * tail + rng.uniform(0, 2 * np.pi)) * np.exp(-tail / rng.uniform(0.008, 0.04))
+        click = int(0.0006 * sample_rate) + 1
+        thud[:click] += rng.normal(0, 0.6, click)
+        start = int(t * sample_rate)
+        end = min(n, start + len(thud))
+        out[start:end] += rng.uniform(0.7, 1.0) * thud[: end - start]
+        if k < len(gap):
+            t += gap[k]
+    head = out[: int(0.03 * sample_rate)]
+    gain = db_to_rms(level_dbfs) / (math.sqrt(float(np.mean(head ** 2))) or 1.0)
+    return (out * gain).astype(np.float32)
+
+
+def fan_noise(rng: np.random.Generator, sample_rate: int, duration: float, level_dbfs: float = -40.0,
+              blade_hz: float | None = None) -> np.ndarray:
+    """A fan: broadband air noise falling off above ~1.5 kHz, a blade-pass hum with harmonics, slow wobble."""
+    n = int(duration * sample_rate)
+    t = np.arange(n) / sample_rate
+    air = sps.sosfilt(sps.butter(1, 1500.0, btype="lowpass", fs=sample_rate, output="sos"), rng.normal(0, 1, n))
+    air /= np.std(air) or 1.0
+    f0 = float(rng.uniform(60, 160)) if blade_hz is None else blade_hz
+    hum = sum(np.sin(2 * np.pi * k * f0 * t + rng.uniform(0, 2 * np.pi)) / k for k in range(1, 6))
+    wobble = 1.0 + 0.1 * np.sin(2 * np.pi * rng.uniform(0.2, 1.0) * t)
+    return _set_level((air + 0.3 * hum) * wobble, level_dbfs)
 
 
 SENTENCES = (

@@ -334,25 +334,42 @@ class Renderer:
     def _draw_surfaces(self, image: np.ndarray, labels: np.ndarray, surfaces: Sequence[Surface], pose: CameraPose,
                        lighting: Lighting) -> None:
         floor, xb, yb, shade_floor, _skirting = self._floor(pose.neck_tilt)
+        cam = self.camera
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-        wx = pose.x + c * xb - s * yb
-        wy = pose.y + s * xb + c * yb
-        gain = self._gain(lighting)[..., None] * shade_floor
-        if lighting.tinted:
-            gain = gain * np.asarray(lighting.tint, np.float32)
+        gain = self._gain(lighting)
+        tint = np.asarray(lighting.tint, np.float32) if lighting.tinted else None
         scale = _TILE_PX / _TILE_M
+        rot = cam.optical_to_base(pose.neck_tilt)
+        cam_pos = cam.camera_position(pose.neck_tilt)
         for k, surf in enumerate(surfaces):
             cy, sy = math.cos(surf.yaw), math.sin(surf.yaw)
-            du, dv = wx - surf.x, wy - surf.y
+            # The image box of the surface's corners (all of the frame when one is behind the camera).
+            half = np.array([[su * surf.length / 2, sv * surf.width / 2] for su in (-1, 1) for sv in (-1, 1)])
+            wxy = np.column_stack((surf.x + cy * half[:, 0] - sy * half[:, 1], surf.y + sy * half[:, 0] + cy * half[:, 1]))
+            dx, dy = wxy[:, 0] - pose.x, wxy[:, 1] - pose.y
+            base = np.column_stack((c * dx + s * dy, -s * dx + c * dy, np.zeros(4)))
+            opt = (base - cam_pos) @ rot
+            if np.all(opt[:, 2] > 0.01):
+                px = cam.project(opt)
+                u0, v0 = np.clip(np.floor(px.min(axis=0)).astype(int) - 1, 0, (cam.width, cam.height))
+                u1, v1 = np.clip(np.ceil(px.max(axis=0)).astype(int) + 2, 0, (cam.width, cam.height))
+            else:
+                u0, v0, u1, v1 = 0, 0, cam.width, cam.height
+            if u0 >= u1 or v0 >= v1:
+                continue
+            win = (slice(v0, v1), slice(u0, u1))
+            xw, yw = xb[win], yb[win]
+            du = pose.x + c * xw - s * yw - surf.x
+            dv = pose.y + s * xw + c * yw - surf.y
             lu = cy * du + sy * dv
             lv = -sy * du + cy * dv
             if surf.shape == "ellipse":
-                inside = floor & ((lu / (surf.length / 2)) ** 2 + (lv / (surf.width / 2)) ** 2 <= 1.0)
+                inside = floor[win] & ((lu / (surf.length / 2)) ** 2 + (lv / (surf.width / 2)) ** 2 <= 1.0)
             else:
-                inside = floor & (np.abs(lu) <= surf.length / 2) & (np.abs(lv) <= surf.width / 2)
-            if not inside.any():
-                continue
+                inside = floor[win] & (np.abs(lu) <= surf.length / 2) & (np.abs(lv) <= surf.width / 2)
             count = int(np.count_nonzero(inside))
+            if not count:
+                continue
             # remap wants 2-D maps under 32767 a side: lay the pixels out in rows of 1024.
             rows = -(-count // 1024)
             mu = np.zeros(rows * 1024, np.float32)
@@ -360,9 +377,12 @@ class Renderer:
             mu[:count] = (lu[inside] + surf.length) * scale % _TILE_PX
             mv[:count] = (lv[inside] + surf.width) * scale % _TILE_PX
             colour = cv2.remap(self._tile(surf.texture), mu.reshape(rows, 1024), mv.reshape(rows, 1024),
-                               cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT)
-            image[inside] = np.clip(colour.reshape(-1, 3)[:count] * gain[inside], 0, 255).astype(np.uint8)
-            labels[inside] = SURFACE_LABEL - k
+                               cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT).reshape(-1, 3)[:count]
+            g = (gain[win][inside] * shade_floor[win][inside][:, 0])[:, None]
+            if tint is not None:
+                g = g * tint
+            image[win][inside] = np.clip(colour * g, 0, 255).astype(np.uint8)
+            labels[win][inside] = SURFACE_LABEL - k
 
     # -- one frame --------------------------------------------------------------------------
     def render(self, objects: Sequence[SceneObject], pose: CameraPose, lighting: Lighting = Lighting(),
