@@ -1,21 +1,33 @@
 """Colour blobs: template thresholding, connected components, fragment merging, size class.
 
-The detector of Sect. 6.1. Per frame it converts to HSV once (hue and saturation hold up when
-one side of the room is darker), thresholds each colour template with cv2.inRange, and finds
-connected components with cv2.connectedComponentsWithStats. Work happens at half resolution
-by default (``scale=2``): averaging 2x2 pixels halves the sensor noise and quarters the cost,
-and the blobs are scaled back, so centroids stay within a pixel or two.
+The detector of Sect. 6.1. Per frame it shrinks the image (``scale=2`` by area averaging: half
+the sensor noise, a quarter of the work; blobs are scaled back, so centroids stay within a pixel
+or two), corrects its white balance when hw/colours.yaml asks for it
+(playmates.perception.settings), converts it to HSV once (hue and saturation hold up when one
+side of the room is darker), thresholds each colour template with cv2.inRange, and finds
+connected components with cv2.connectedComponentsWithStats over the box that holds the mask's
+pixels. When a template lights up a large share of the frame (a table of its hue) the mask is
+labelled on a grid twice as coarse, and only the ``max_fragments`` largest components go on,
+so the cost stays bounded whatever the template takes.
 
-A sphere cut by an occluder (a pole, an arm) falls apart into fragments; fragments of one
-colour are merged when the gap between them is small and the union is still round and full
-(``_merge``), which keeps two separate objects of one colour apart. Each blob's bearing,
-distance and physical diameter come from the camera model; the size class is the class whose
-diameter is nearest the estimate (not the pixel area, which also depends on distance).
+A template may ask that a blob's mean saturation reach ``saturation_core``: a wooden table or a
+brown book whose most saturated pixels pass the template's saturation_min is, as a whole, less
+saturated than a toy.
+
+A sphere cut by an occluder (a pole, an arm) or by its own shadow falls apart into fragments.
+Fragments of one colour are merged when the gap between them is small, the union is round
+(``merge_max_aspect``) and fills the smallest circle around it (``merge_min_fill``), and they are
+not both *whole*: a fragment that fills its own smallest circle (``whole_fill``) is an object by
+itself, so two toys of one colour stay two blobs however close they are, as long as background
+shows between them. Each blob's bearing, distance and physical diameter come from the camera
+model; the size class is the class whose diameter is nearest the estimate (not the pixel area,
+which also depends on distance).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import cv2
@@ -23,6 +35,7 @@ import numpy as np
 
 from playmates.perception import PerceptionError
 from playmates.perception.camera import CameraModel
+from playmates.perception.settings import DetectorSettings, apply_gains, white_balance_gains
 from playmates.perception.templates import ColourTemplate, Templates
 
 
@@ -44,14 +57,40 @@ class Blob:
 
 @dataclass
 class _Fragment:
-    area: float
-    sx: float  # area-weighted centroid sums
+    """A connected component (or a merge of several) in working-grid pixels."""
+
+    area: float  # working pixels
+    sx: float  # area-weighted centroid sums (working pixels)
     sy: float
     x0: int
     y0: int
     x1: int  # exclusive
     y1: int
+    outline: np.ndarray | Callable[[], np.ndarray]  # outline points (N, 2) float32, working pixels, or how to get them
+    saturation: float  # sum of the saturation of its pixels
     count: int = 1
+    _circle: tuple[float, float, float] | None = None
+
+    @property
+    def points(self) -> np.ndarray:
+        if callable(self.outline):
+            self.outline = self.outline()  # traced only when a test needs the shape
+        return self.outline
+
+    @property
+    def circle(self) -> tuple[float, float, float]:
+        """The smallest circle (cx, cy, r) around the fragment's pixels."""
+        if self._circle is None:
+            (cx, cy), r = cv2.minEnclosingCircle(self.points)
+            # Outline points are pixel centres: the pixels themselves reach half a pixel further.
+            self._circle = (cx, cy, r + 0.5)
+        return self._circle
+
+    @property
+    def fill(self) -> float:
+        """Its area over that of its smallest circle (1 for a disc)."""
+        r = self.circle[2]
+        return self.area / (math.pi * r * r) if r > 0 else 0.0
 
     def gap(self, other: _Fragment) -> int:
         dx = max(other.x0 - self.x1, self.x0 - other.x1, 0)
@@ -61,30 +100,20 @@ class _Fragment:
     def union(self, other: _Fragment) -> _Fragment:
         return _Fragment(self.area + other.area, self.sx + other.sx, self.sy + other.sy,
                          min(self.x0, other.x0), min(self.y0, other.y0),
-                         max(self.x1, other.x1), max(self.y1, other.y1), self.count + other.count)
+                         max(self.x1, other.x1), max(self.y1, other.y1),
+                         np.concatenate((self.points, other.points)), self.saturation + other.saturation,
+                         self.count + other.count)
 
 
-@dataclass
-class DetectorSettings:
-    """Tunables of the detector (all exposed as node parameters)."""
+@dataclass(frozen=True)
+class Coverage:
+    """What one template took in a frame: its share of the frame, components and blobs (``BlobDetector.coverage``)."""
 
-    scale: int = 2  # work at 1/scale resolution (1 = full)
-    merge_gap: float = 0.6  # max gap between fragments, as a fraction of the larger fragment's extent
-    merge_max_aspect: float = 1.45  # a merged blob must stay this round (long side / short side)
-    merge_min_fill: float = 0.55  # and fill this much of the ellipse inscribed in its box
-    size_tolerance: float = 1.6  # a size class fits when estimate/nominal is within this factor
-
-    def __post_init__(self) -> None:
-        if self.scale not in (1, 2, 4):
-            raise PerceptionError(f"blob detector: scale must be 1, 2 or 4, got {self.scale!r}")
-        if not self.merge_gap >= 0:
-            raise PerceptionError(f"blob detector: merge_gap must be >= 0, got {self.merge_gap!r}")
-        if not self.merge_max_aspect >= 1:
-            raise PerceptionError(f"blob detector: merge_max_aspect must be >= 1, got {self.merge_max_aspect!r}")
-        if not 0 <= self.merge_min_fill <= 1:
-            raise PerceptionError(f"blob detector: merge_min_fill must be in 0..1, got {self.merge_min_fill!r}")
-        if not self.size_tolerance > 1:
-            raise PerceptionError(f"blob detector: size_tolerance must be > 1, got {self.size_tolerance!r}")
+    colour: str
+    fraction: float  # share of the frame's pixels in the template
+    components: int  # connected components above the speckle size
+    blobs: int
+    coarse: bool  # labelled on the coarse grid because the mask was large
 
 
 @dataclass
@@ -93,11 +122,18 @@ class BlobDetector:
 
     templates: Templates
     camera: CameraModel | None = None
-    settings: DetectorSettings = field(default_factory=DetectorSettings)
+    settings: DetectorSettings | None = None
+    #: Per template, what it took in the last frame (for the check command and the node's warnings).
+    coverage: dict[str, Coverage] = field(default_factory=dict, init=False)
+    #: The white-balance gains (B, G, R) applied to the last frame.
+    gains: tuple[float, float, float] = field(default=(1.0, 1.0, 1.0), init=False)
 
     def __post_init__(self) -> None:
+        if self.settings is None:
+            self.settings = replace(self.templates.detector)
         self._bounds = {name: t.bounds() for name, t in self.templates.colours.items()}
         self._cameras: dict[tuple[int, int], CameraModel] = {}
+        self._kernel = np.ones((3, 3), np.uint8)
 
     def set_template(self, template: ColourTemplate) -> None:
         """Add or replace one colour template (run-time recalibration)."""
@@ -112,12 +148,17 @@ class BlobDetector:
             self._cameras[key] = self.camera.scaled(width, height)
         return self._cameras[key]
 
-    def hsv(self, image: np.ndarray) -> np.ndarray:
-        """The HSV image the templates are applied to (at the working resolution)."""
+    def working_image(self, image: np.ndarray) -> np.ndarray:
+        """The BGR frame at the working resolution, white-balanced as configured."""
         s = self.settings.scale
         if s > 1:
             image = cv2.resize(image, (image.shape[1] // s, image.shape[0] // s), interpolation=cv2.INTER_AREA)
-        return cv2.cvtColor(image, cv2.COLOR_BGR2HSV)
+        self.gains = white_balance_gains(image, self.templates.white_balance)
+        return apply_gains(image, self.gains)
+
+    def hsv(self, image: np.ndarray) -> np.ndarray:
+        """The HSV image the templates are applied to (working resolution, white-balanced)."""
+        return cv2.cvtColor(self.working_image(image), cv2.COLOR_BGR2HSV)
 
     def mask(self, hsv: np.ndarray, colour: str) -> np.ndarray:
         """The 0/255 mask of one colour template on an HSV image."""
@@ -145,73 +186,173 @@ class BlobDetector:
         area_scale = (width / self.templates.reference_width) ** 2
         camera = self._camera_for(width, height)
         blobs: list[Blob] = []
+        self.coverage = {}
+        work_w, work_h = hsv.shape[1], hsv.shape[0]
+        smallest = min((self.templates.sizes or {"": 0.0}).values())
         for name, template in self.templates.colours.items():
-            fragments = self._fragments(self.mask(hsv, name), template, area_scale)
+            mask = self.mask(hsv, name)
+            fragments, coverage = self._fragments(mask, hsv, template, area_scale)
             merged = self._merge(fragments)
             found = []
             for frag in merged:
-                area = int(round(frag.area))
+                area = int(round(frag.area * s * s))
                 if not template.area_min * area_scale <= area <= template.area_max * area_scale:
                     continue
-                blob = Blob(name, frag.sx / frag.area, frag.sy / frag.area, area,
-                            (frag.x0, frag.y0, frag.x1 - frag.x0, frag.y1 - frag.y0), fragments=frag.count)
-                found.append(self._locate(blob, camera, neck_tilt))
+                border = frag.x0 <= 0 or frag.y0 <= 0 or frag.x1 >= work_w or frag.y1 >= work_h
+                if frag.fill < self.settings.min_fill and not border:
+                    continue  # ragged: noise, a stripe of table, an edge
+                # Centroids of the working grid map back with (c + 0.5) * s - 0.5.
+                cx = (frag.sx / frag.area + 0.5) * s - 0.5
+                cy = (frag.sy / frag.area + 0.5) * s - 0.5
+                box = (frag.x0 * s, frag.y0 * s, (frag.x1 - frag.x0) * s, (frag.y1 - frag.y0) * s)
+                blob = self._locate(Blob(name, cx, cy, area, box, fragments=frag.count), camera, neck_tilt)
+                if blob.diameter < smallest * self.settings.speck_size:
+                    continue  # a speck: far smaller than any object could look, even half hidden
+                found.append(blob)
             found.sort(key=lambda b: -b.area)
+            self.coverage[name] = Coverage(name, coverage.fraction, coverage.components, len(found), coverage.coarse)
             blobs.extend(found)
         return blobs
 
-    def _fragments(self, mask: np.ndarray, template: ColourTemplate, area_scale: float) -> list[_Fragment]:
-        s = self.settings.scale
+    def _fragments(self, mask: np.ndarray, hsv: np.ndarray, template: ColourTemplate,
+                   area_scale: float) -> tuple[list[_Fragment], Coverage]:
+        st = self.settings
+        s = st.scale
+        if st.opening:
+            # Cuts the thin bridges that blur and JPEG's halved chroma lay across a narrow gap
+            # between two objects, and drops single-pixel speckle.
+            mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self._kernel)
+        taken = cv2.countNonZero(mask)
+        fraction = taken / mask.size
+        if taken == 0:
+            return [], Coverage(template.name, 0.0, 0, 0, False)
+        # Fragments smaller than a quarter of the smallest blob are speckle from sensor noise.
+        keep_area = max(2.0, template.area_min * area_scale / (4 * s * s))
+        coarse = fraction > st.coarse_above
+        frags, components, failed = self._label(mask, hsv, template, keep_area, coarse)
+        if failed:
+            # Components less saturated, as a whole, than the template's core, or not round and
+            # partly below it: background of the object's hue (a wooden table) with perhaps an
+            # object glued to it. What reaches the core saturation in them is kept; the rest was
+            # background. One mask for all of them, labelled once.
+            strict = np.zeros_like(mask)
+            for rx, ry, rw, rh in failed:
+                strict[ry:ry + rh, rx:rx + rw] = mask[ry:ry + rh, rx:rx + rw]
+            strict &= cv2.inRange(hsv[..., 1], template.saturation_core, 255)
+            if st.opening:
+                strict = cv2.morphologyEx(strict, cv2.MORPH_OPEN, self._kernel)
+            more, n, _ = self._label(strict, hsv, template, keep_area, coarse=False, core=False)
+            frags += more
+            components += n
+        return frags, Coverage(template.name, fraction, components, 0, coarse)
+
+    def _label(self, mask: np.ndarray, hsv: np.ndarray, template: ColourTemplate, keep_area: float, coarse: bool,
+               core: bool = True) -> tuple[list[_Fragment], int, list[tuple[int, int, int, int]]]:
+        """Fragments of a mask, their count above speckle size, and the boxes of components that
+        failed the core-saturation test (working pixels)."""
+        st = self.settings
         # Label only the box around the mask's pixels: OpenCV's labelling costs about as much
         # on an empty full frame as on a busy one, and most of a frame matches no template.
         rx, ry, rw, rh = cv2.boundingRect(mask)
         if rw == 0 or rh == 0:
-            return []
-        n, _labels, stats, centroids = cv2.connectedComponentsWithStatsWithAlgorithm(
-            mask[ry:ry + rh, rx:rx + rw], 8, cv2.CV_32S, cv2.CCL_GRANA)
+            return [], 0, []
+        sub = mask[ry:ry + rh, rx:rx + rw]
+        k = 2 if coarse and min(rw, rh) >= 8 else 1
+        if k > 1:
+            # A template that lights up much of the frame (a table of its hue): label a grid
+            # twice as coarse, where a cell is set when half its pixels are.
+            sub = cv2.threshold(cv2.resize(sub, (rw // 2, rh // 2), interpolation=cv2.INTER_AREA), 127, 255,
+                                cv2.THRESH_BINARY)[1]
+        n, labels, stats, centroids = cv2.connectedComponentsWithStatsWithAlgorithm(sub, 8, cv2.CV_32S, cv2.CCL_GRANA)
         if n <= 1:
-            return []
-        stats[:, 0] += rx
-        stats[:, 1] += ry
-        centroids = centroids + (rx, ry)
-        # Fragments smaller than a quarter of the smallest blob are speckle from sensor noise.
-        keep_area = max(2.0, template.area_min * area_scale / (4 * s * s))
+            return [], 0, []
         areas = stats[1:, cv2.CC_STAT_AREA]
-        keep = np.nonzero(areas >= keep_area)[0] + 1
-        out = []
-        # Centroids of the half-resolution grid map back with (c + 0.5) * s - 0.5.
+        keep = np.nonzero(areas >= keep_area / (k * k))[0] + 1
+        components = len(keep)
+        # A mask over a large share of the frame is a background of the template's hue: only its
+        # few largest pieces (where an object would be glued to it) are worth the shape tests.
+        most = st.max_fragments if k == 1 else max(1, st.max_fragments // 3)
+        if len(keep) > most:
+            keep = keep[np.argsort(-areas[keep - 1], kind="stable")[:most]]
+        sat = None
+        if template.saturation_core and len(keep):
+            sat = hsv[ry:ry + rh, rx:rx + rw, 1]
+            if k > 1:
+                sat = cv2.resize(sat, (rw // 2, rh // 2), interpolation=cv2.INTER_AREA)
+        out: list[_Fragment] = []
+        failed: list[tuple[int, int, int, int]] = []
         for i in keep:
             x, y, w, h, a = (int(v) for v in stats[i])
-            a_full = float(a * s * s)
-            cx = (centroids[i, 0] + 0.5) * s - 0.5
-            cy = (centroids[i, 1] + 0.5) * s - 0.5
-            out.append(_Fragment(a_full, cx * a_full, cy * a_full, x * s, y * s, (x + w) * s, (y + h) * s))
-        return out
+            part = labels[y:y + h, x:x + w] == i
+            saturation = low = 0.0
+            if sat is not None:
+                # The saturation of the component's own pixels (its box holds little else).
+                values = sat[y:y + h, x:x + w][part]
+                saturation = float(values.sum(dtype=np.int64))
+                low = float(np.count_nonzero(values < template.saturation_core))
+                if core and saturation / a < template.saturation_core:
+                    failed.append((rx + x * k, ry + y * k, w * k, h * k))
+                    continue
+
+            def outline(part: np.ndarray = part, x: int = x, y: int = y) -> np.ndarray:
+                contours, _ = cv2.findContours(part.view(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+                points = np.concatenate(contours).reshape(-1, 2).astype(np.float32)
+                # Back to the working grid (a coarse cell is k x k pixels, its centre at (c + 0.5) k - 0.5).
+                return ((points + (x, y) + 0.5) * k - 0.5 + (rx, ry)).astype(np.float32)
+
+            area = float(a * k * k)
+            cx = (centroids[i, 0] + 0.5) * k - 0.5 + rx
+            cy = (centroids[i, 1] + 0.5) * k - 0.5 + ry
+            frag = _Fragment(area, cx * area, cy * area, rx + x * k, ry + y * k, rx + (x + w) * k,
+                             ry + (y + h) * k, outline, saturation * k * k)
+            if core and sat is not None and low > 0.2 * a and frag.fill < st.whole_fill:
+                # Not a whole disc, and much of it less saturated than the core: perhaps an object
+                # with background of its hue glued to it (a ball on a book); its core pixels tell.
+                failed.append((frag.x0, frag.y0, frag.x1 - frag.x0, frag.y1 - frag.y0))
+                continue
+            out.append(frag)
+        return out, components, failed
 
     def _merge(self, fragments: list[_Fragment]) -> list[_Fragment]:
         st = self.settings
         frags = sorted(fragments, key=lambda f: -f.area)
-        merged = True
-        while merged and len(frags) > 1:
-            merged = False
+        refused: set[tuple[int, int]] = set()  # pairs that failed a circle test: not tried again
+        while len(frags) > 1:
+            # The box tests first (cheap); the smallest circles only for the pairs that pass.
+            pairs = []
             for i in range(len(frags)):
+                a = frags[i]
                 for j in range(i + 1, len(frags)):
-                    a, b = frags[i], frags[j]
-                    extent = max(a.x1 - a.x0, a.y1 - a.y0, b.x1 - b.x0, b.y1 - b.y0)
-                    if a.gap(b) > st.merge_gap * extent:
+                    b = frags[j]
+                    gap = a.gap(b)
+                    if gap > st.merge_gap * max(a.x1 - a.x0, a.y1 - a.y0, b.x1 - b.x0, b.y1 - b.y0):
                         continue
-                    u = a.union(b)
-                    w, h = u.x1 - u.x0, u.y1 - u.y0
-                    if max(w, h) > st.merge_max_aspect * min(w, h):
-                        continue
-                    if u.area < st.merge_min_fill * math.pi / 4 * w * h:
-                        continue
-                    frags[i] = u
-                    del frags[j]
-                    merged = True
-                    break
-                if merged:
-                    break
+                    w = max(a.x1, b.x1) - min(a.x0, b.x0)
+                    h = max(a.y1, b.y1) - min(a.y0, b.y0)
+                    if max(w, h) <= st.merge_max_aspect * min(w, h):
+                        pairs.append((gap, i, j))
+            if not pairs:
+                break
+            used: set[int] = set()
+            merged: dict[int, _Fragment] = {}
+            for _gap, i, j in sorted(pairs):
+                a, b = frags[i], frags[j]
+                if i in used or j in used or (id(a), id(b)) in refused:
+                    continue
+                # Two fragments that are each a whole disc are two objects with background between.
+                if a.fill >= st.whole_fill and b.fill >= st.whole_fill:
+                    refused.add((id(a), id(b)))
+                    continue
+                u = a.union(b)
+                if u.fill < st.merge_min_fill:
+                    refused.add((id(a), id(b)))
+                    continue
+                used |= {int(i), int(j)}
+                merged[int(i)] = u
+            if not merged:
+                break
+            frags = sorted([f for k, f in enumerate(frags) if k not in used] + list(merged.values()),
+                           key=lambda f: -f.area)
         return frags
 
     def _locate(self, blob: Blob, camera: CameraModel | None, neck_tilt: float | None) -> Blob:
@@ -237,8 +378,8 @@ class BlobDetector:
         found = camera.locate_sphere(u, v, radius, neck_tilt, choose=lambda d: self.size_class(d)[1])
         if found is None:
             return blob
-        return replace(blob, size_class=self.size_class(found.diameter)[0], bearing=found.bearing,
-                       distance=found.distance, diameter=found.diameter)
+        return Blob(blob.colour, blob.centroid_x, blob.centroid_y, blob.area, blob.bbox,
+                    self.size_class(found.diameter)[0], found.bearing, found.distance, found.diameter, blob.fragments)
 
     def size_class(self, diameter: float) -> tuple[str, float | None]:
         """The size class whose nominal diameter is nearest ``diameter`` (in ratio), or ("", None)."""
@@ -268,3 +409,6 @@ def draw_blobs(image: np.ndarray, blobs: list[Blob], templates: Templates) -> np
         cv2.putText(out, label, org, cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 3, cv2.LINE_AA)
         cv2.putText(out, label, org, cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
     return out
+
+
+__all__ = ["Blob", "BlobDetector", "Coverage", "DetectorSettings", "draw_blobs"]

@@ -139,29 +139,53 @@ class CameraModel:
         suffer from a partly hidden or clipped blob. Returns None when the ray does not reach
         the floor (the pixel is at or above the horizon).
         """
-        cam = self.camera_position(tilt)
-        rays = self.pixel_rays(np.array([[u, v], [u + pixel_radius, v], [u, v + pixel_radius]]), tilt)
-        ray = rays[0]
+        cam_x, _cam_y, cam_z = self._pose(tilt)[0]
+        ray, *around = self._rays3(u, v, pixel_radius, tilt)
         if ray[2] >= -1e-6:
             return None
         estimated = math.nan
         if pixel_radius > 0:
             # Angular radius from the pixel extent around the centre (both axes, averaged).
-            alpha = float(np.mean(np.arccos(np.clip(rays[1:] @ ray, -1.0, 1.0))))
+            alpha = 0.5 * sum(math.acos(max(-1.0, min(1.0, r[0] * ray[0] + r[1] * ray[1] + r[2] * ray[2])))
+                              for r in around)
             denominator = math.sin(alpha) - ray[2]
             if denominator > 0:
-                rng = cam[2] / denominator
+                rng = cam_z / denominator
                 estimated = 2.0 * rng * math.sin(alpha)
         if choose is not None and diameter is None:
             diameter = choose(estimated)
         radius = diameter / 2.0 if diameter else (estimated / 2.0 if math.isfinite(estimated) else 0.0)
-        if cam[2] - radius <= 0:
+        if cam_z - radius <= 0:
             return None
-        rng = (cam[2] - radius) / -ray[2]
-        centre = cam + rng * ray
-        bearing = math.atan2(centre[1], centre[0] - cam[0])
-        return SphereEstimate(bearing, float(centre[0] - self.base_front), estimated,
-                              float(centre[0]), float(centre[1]))
+        rng = (cam_z - radius) / -ray[2]
+        x, y = cam_x + rng * ray[0], rng * ray[1]
+        bearing = math.atan2(y, x - cam_x)
+        return SphereEstimate(bearing, float(x - self.base_front), estimated, float(x), float(y))
+
+    def _pose(self, tilt: float) -> tuple[tuple[float, float, float], np.ndarray]:
+        """(camera position, optical-to-base rotation) at a tilt; the last one is kept (a frame's
+        blobs share it)."""
+        cached = self.__dict__.get("_pose_cache")
+        if cached is None or cached[0] != tilt:
+            pos = self.camera_position(tilt)
+            cached = (tilt, (float(pos[0]), float(pos[1]), float(pos[2])), self.optical_to_base(tilt))
+            object.__setattr__(self, "_pose_cache", cached)
+        return cached[1], cached[2]
+
+    def _rays3(self, u: float, v: float, r: float, tilt: float) -> list[tuple[float, float, float]]:
+        """Unit rays (base frame) through (u, v), (u + r, v) and (u, v + r): ``pixel_rays`` without
+        numpy's per-call cost when there is no distortion to undo."""
+        if any(self.distortion):
+            return [tuple(row) for row in self.pixel_rays(np.array([[u, v], [u + r, v], [u, v + r]]), tilt)]
+        rot = self._pose(tilt)[1]
+        (a, b, c), (d, e, f), (g, h, i) = rot.tolist()
+        out = []
+        for pu, pv in ((u, v), (u + r, v), (u, v + r)):
+            x, y = (pu - self.cx) / self.fx, (pv - self.cy) / self.fy
+            rx, ry, rz = a * x + b * y + c, d * x + e * y + f, g * x + h * y + i
+            n = math.sqrt(rx * rx + ry * ry + rz * rz)
+            out.append((rx / n, ry / n, rz / n))
+        return out
 
 
 def _number(path: Path, where: str, value: Any) -> float:

@@ -1,15 +1,17 @@
 """Colour templates as data: per colour an HSV box, an area range and a display colour.
 
-hw/colours.yaml holds them (its header explains the colour space). ``load_templates`` reads and
-validates the file and names the colour, the field and the fix when something is wrong; the
-blob_detector node turns every field into a run-time parameter (``PARAMETER_FIELDS``).
+hw/colours.yaml holds them (its header explains the colour space), with the detector's settings
+(``detector:``) and white balance (``white_balance:``, playmates.perception.settings) of the
+room they were made for. ``load_templates`` reads and validates the file and names the colour,
+the field and the fix when something is wrong; the blob_detector node turns every template
+field into a run-time parameter (``PARAMETER_FIELDS``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +19,12 @@ import numpy as np
 import yaml
 
 from playmates.perception import PerceptionError, hw_path
+from playmates.perception.settings import (
+    DetectorSettings,
+    WhiteBalance,
+    detector_settings_from_mapping,
+    white_balance_from_mapping,
+)
 
 #: Upper bounds of OpenCV's 8-bit HSV channels.
 HUE_MAX = 179
@@ -32,6 +40,7 @@ PARAMETER_FIELDS: dict[str, tuple[int, int]] = {
     "value_max": (0, CHANNEL_MAX),
     "area_min": (1, 10**8),
     "area_max": (1, 10**8),
+    "saturation_core": (0, CHANNEL_MAX),
 }
 
 
@@ -49,6 +58,9 @@ class ColourTemplate:
     area_min: int
     area_max: int
     display: tuple[int, int, int] = (255, 255, 255)
+    #: A blob's mean saturation must reach this (0: no test): a background of the object's hue
+    #: whose most saturated pixels pass saturation_min still falls short of it as a whole.
+    saturation_core: int = 0
 
     def __post_init__(self) -> None:
         where = f"colour template {self.name!r}"
@@ -103,13 +115,16 @@ class ColourTemplate:
 
     def to_yaml(self) -> dict[str, Any]:
         """Return the template in hw/colours.yaml's form."""
-        return {
+        data: dict[str, Any] = {
             "hue": [int(self.hue_min), int(self.hue_max)],
             "saturation": [int(self.saturation_min), int(self.saturation_max)],
             "value": [int(self.value_min), int(self.value_max)],
             "area": [int(self.area_min), int(self.area_max)],
-            "display": [int(c) for c in self.display],
         }
+        if self.saturation_core:
+            data["saturation_core"] = int(self.saturation_core)
+        data["display"] = [int(c) for c in self.display]
+        return data
 
 
 @dataclass(frozen=True)
@@ -119,6 +134,8 @@ class Templates:
     colours: dict[str, ColourTemplate]
     reference_width: int = 640
     sizes: dict[str, float] | None = None
+    detector: DetectorSettings = field(default_factory=DetectorSettings)
+    white_balance: WhiteBalance = WhiteBalance()
 
     def __post_init__(self) -> None:
         if not self.colours:
@@ -137,6 +154,8 @@ class Templates:
         data: dict[str, Any] = {"space": "hsv", "reference_width": self.reference_width}
         if self.sizes:
             data["sizes"] = dict(self.sizes)
+        data["detector"] = self.detector.to_yaml()
+        data["white_balance"] = self.white_balance.to_yaml()
         data["colours"] = {name: t.to_yaml() for name, t in self.colours.items()}
         return data
 
@@ -157,7 +176,7 @@ def template_from_mapping(name: str, entry: Mapping[str, Any], path: Path | str 
     missing = [k for k in ("hue", "saturation", "value", "area") if k not in entry]
     if missing:
         raise PerceptionError(f"{path}: colour {name!r} lacks {', '.join(missing)}; see hw/colours.yaml for the form")
-    unknown = set(entry) - {"hue", "saturation", "value", "area", "display"}
+    unknown = set(entry) - {"hue", "saturation", "value", "area", "display", "saturation_core"}
     if unknown:
         raise PerceptionError(f"{path}: colour {name!r} has unknown field(s) {sorted(unknown)}")
     h = _pair(path, name, "hue", entry["hue"])
@@ -167,9 +186,12 @@ def template_from_mapping(name: str, entry: Mapping[str, Any], path: Path | str 
     display = entry.get("display", [255, 255, 255])
     if not isinstance(display, (list, tuple)) or len(display) != 3:
         raise PerceptionError(f"{path}: colour {name!r}: display must be [b, g, r], got {display!r}")
+    core = entry.get("saturation_core", 0)
+    if isinstance(core, bool) or not isinstance(core, int):
+        raise PerceptionError(f"{path}: colour {name!r}: saturation_core must be an integer 0..255, got {core!r}")
     try:
         return ColourTemplate(name, h[0], h[1], s[0], s[1], v[0], v[1], a[0], a[1],
-                              tuple(int(c) for c in display))  # type: ignore[arg-type]
+                              tuple(int(c) for c in display), core)  # type: ignore[arg-type]
     except PerceptionError as exc:
         raise PerceptionError(f"{path}: {exc}") from None
 
@@ -191,9 +213,15 @@ def templates_from_mapping(data: Any, path: Path | str = "<templates>") -> Templ
     sizes = data.get("sizes")
     if sizes is not None and not isinstance(sizes, Mapping):
         raise PerceptionError(f"{path}: sizes must map size class to diameter in metres")
+    detector = detector_settings_from_mapping(data.get("detector"), path)
+    white_balance = white_balance_from_mapping(data.get("white_balance"), path)
+    unknown = set(data) - {"space", "reference_width", "sizes", "colours", "detector", "white_balance"}
+    if unknown:
+        raise PerceptionError(f"{path}: unknown section(s) {sorted(unknown)}; a colours file has space, "
+                              "reference_width, sizes, detector, white_balance and colours")
     try:
         return Templates({str(n): template_from_mapping(str(n), e, path) for n, e in colours.items()},
-                         width, dict(sizes) if sizes else None)
+                         width, dict(sizes) if sizes else None, detector, white_balance)
     except PerceptionError as exc:
         text = str(exc)
         raise PerceptionError(text if text.startswith(str(path)) else f"{path}: {text}") from None

@@ -41,13 +41,13 @@ class BlobDetectorNode(Node):
         self.neck_joint = self.declare_parameter("neck_joint", camera.neck_joint).value
         self.neck_param = float(self.declare_parameter("neck_tilt", float(camera.neck_default)).value)
         self.debug_enabled = bool(self.declare_parameter("debug_image", False).value)
-        defaults = DetectorSettings()
+        defaults = templates.detector  # the colours file's detector: section
         scale = int(self.declare_parameter("scale", defaults.scale).value)
         values = {name: float(self.declare_parameter(name, float(getattr(defaults, name))).value) for name in _SETTINGS}
         for name, template in templates.colours.items():
             for field in PARAMETER_FIELDS:
                 self.declare_parameter(f"{name}.{field}", int(getattr(template, field)))
-        self.detector = BlobDetector(templates, camera, DetectorSettings(scale=scale, **values))
+        self.detector = BlobDetector(templates, camera, DetectorSettings(**{**defaults.__dict__, "scale": scale, **values}))
         self.neck_measured: float | None = None
         self.add_on_set_parameters_callback(self.on_parameters)
         self.blobs_pub = self.create_publisher(BlobArray, "blobs", qos_profile_sensor_data)
