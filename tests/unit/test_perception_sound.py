@@ -56,10 +56,10 @@ def test_louder_rattles_come_out_louder():
 
 
 #: False alarms per minute allowed in a minute of back-to-back distractors (20 of them). Loud
-#: speech (20 dB over the room) keeps a few: sibilants next to plosives look like coins
-#: (docs/perception.md, "Known limits").
-DISTRACTOR_BOUNDS = [("speech", 10.0, 0.0), ("speech", 20.0, 6.0), ("whine", 10.0, 0.0), ("whine", 20.0, 0.0),
-                     ("clap", 10.0, 0.0), ("clap", 20.0, 1.0)]
+#: speech (20 dB over the room) once gave a few (6 allowed here); since the strike and
+#: tonality tests of issue 16 it gives none.
+DISTRACTOR_BOUNDS = [("speech", 10.0, 0.0), ("speech", 20.0, 0.0), ("whine", 10.0, 0.0), ("whine", 20.0, 0.0),
+                     ("clap", 10.0, 0.0), ("clap", 20.0, 0.0)]
 
 
 @pytest.mark.parametrize("kind, level_snr, bound", DISTRACTOR_BOUNDS,
@@ -153,3 +153,81 @@ def test_bad_audio_config_file(tmp_path):
     bad.write_text("detector:\n  band: [3000]\n")
     with pytest.raises(PerceptionError, match=r"audio.yaml: detector.band must be \[low, high\]"):
         load_audio_config(bad)
+
+
+# -- issue 16: rattles under speech and clipped at full scale; no new false alarms -----------------
+
+from playmates.perception.evaluate import SoundTally  # noqa: E402
+from playmates_sim import corpus  # noqa: E402
+
+
+def heard(clip) -> list[float]:
+    return [e.onset for e in run(clip.audio)]
+
+
+@pytest.mark.parametrize("snr", [5.0, 10.0, 20.0])
+def test_rattle_with_speech_under_it_is_heard(snr):
+    # Speech running through the rattle; SNR against all of the background (room + speech) over
+    # the rattle's span. Once missed: voiced speech dilutes the band fraction, and the event began
+    # with the speech before it.
+    rng = np.random.default_rng(160 + int(snr))
+    tally = SoundTally()
+    for _ in range(6):
+        clip = corpus.rattle_clip(rng, RATE, "speech", snr)
+        tally.add(heard(clip), clip.rattles, clip.duration)
+    assert tally.rate >= 5 / 6 and tally.false_alarms == 0, (tally.detected, tally.false_alarms)
+
+
+def test_rattle_clipped_at_full_scale_is_heard_with_its_onset():
+    rng = np.random.default_rng(161)
+    tally = SoundTally()
+    for _ in range(8):
+        clip = corpus.rattle_clip(rng, RATE, str(rng.choice(corpus.NOISES)), float("nan"), clipped=True)
+        assert np.abs(clip.audio).max() > 1.4  # well over full scale: to_int16 clips it
+        events = run(clip.audio)
+        tally.add([e.onset for e in events], clip.rattles, clip.duration)
+        if events:
+            assert abs(events[0].onset - clip.rattles[0][0]) <= BLOCK / RATE
+    assert tally.rate >= 7 / 8 and tally.false_alarms == 0
+
+
+def test_a_hiss_just_before_a_rattle_does_not_move_its_onset():
+    rng = np.random.default_rng(162)
+    noise = synth.room_noise(rng, RATE, 4.0, -50)
+    hiss = np.asarray(synth.sps.sosfilt(synth.sps.butter(4, [3000, 7000], btype="bandpass", fs=RATE, output="sos"),
+                                        rng.normal(0, 1, int(0.4 * RATE))), np.float32)
+    audio = synth.mix_at_snr(noise, hiss, 15.0, 1.0, RATE)  # an "s" that runs into the rattle
+    audio = synth.mix_at_snr(audio, synth.rattle(rng, RATE, duration=0.4), 15.0, 1.38, RATE)
+    events = run(audio)
+    assert len(events) == 1 and abs(events[0].onset - 1.38) <= BLOCK / RATE
+
+
+@pytest.mark.parametrize("kind", ["speech", "loud speech", "clipped speech", "clap", "knock", "servo", "fan"])
+def test_no_false_alarms_on_what_is_not_a_rattle(kind):
+    seconds = 45.0 if "speech" in kind else 20.0
+    rng = np.random.default_rng(170 + corpus.NON_RATTLES.index(kind))
+    clip = corpus.non_rattle_clip(rng, RATE, kind, seconds)
+    assert clip.kind == kind and not clip.rattles
+    assert heard(clip) == []
+
+
+def test_candidates_say_which_test_they_failed():
+    rng = np.random.default_rng(163)
+    clip = corpus.non_rattle_clip(rng, RATE, "loud speech", 20.0)
+    detector = SoundDetector(SETTINGS)
+    detector.candidates = []
+    for block in synth.chunks(synth.to_int16(clip.audio), BLOCK):
+        detector.feed(block)
+    detector.flush()
+    reasons = {c.rejected for c in detector.candidates}
+    assert detector.candidates and "" not in reasons
+    assert reasons <= {"strikes", "duration", "peak_band_fraction", "impact_crest", "flatness"}
+
+
+def test_new_settings_are_checked():
+    with pytest.raises(PerceptionError, match="clip_level"):
+        SETTINGS.with_values(clip_level=1.5)
+    with pytest.raises(PerceptionError, match="min_impacts"):
+        SETTINGS.with_values(min_impacts=-1)
+    with pytest.raises(PerceptionError, match="impact_span"):
+        SETTINGS.with_values(impact_span=0.001)

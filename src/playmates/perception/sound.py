@@ -5,13 +5,25 @@ configured pitch band and above ``low_cut``. A block is *active* when its band l
 ``threshold_db`` over an adaptive noise floor AND the band holds at least
 ``min_band_fraction`` of the power (the pitch test: speech, servo whine and room rumble put
 their power below the band). Active blocks, with gaps shorter than ``hangover`` (coins bounce),
-make an event once they span ``min_duration`` and hold sharp impacts: the band energy of the
-event's loudest ``impact_window`` is ``min_impact_crest`` times the median over the event
-(coins strike and bounce; the steady hiss of an "s" in speech, also in the band, does not),
-and in at least one block the band holds ``min_peak_band_fraction`` of the power (the strike
-of metal on metal is almost all in the band; a plosive or a clap spreads lower).
-After an event ``refractory`` seconds pass before a new one can start. The floor follows quiet blocks: it drops at once and rises at most
-``floor_rise`` dB/s, and it holds still during an event.
+make a candidate. The coins *strike*: a strike is a 4 ms band energy (``impact_window``, a
+band-pass run along the stream) ``impact_rise`` times over its least in the ``impact_span``
+before. A candidate whose first strike comes more than ``hangover`` after its first block was
+started by something else (an "s" of speech that ran into the rattle): it starts at that
+strike's block instead. It becomes an event when it has ``min_impacts`` strikes, spans
+``min_duration``, holds ``min_peak_band_fraction`` of a block's power in the band (metal on
+metal; a plosive or a clap spreads lower), its loudest 4 ms are ``min_impact_crest`` times its
+median (the steady hiss of an "s" is not), and it is *tonal*: the median spectral flatness of
+its blocks in the band (0.56 for noise, a hiss; far less for ringing partials) is at most
+``max_flatness``, plus ``flatness_slope`` per unit of peak band fraction above 0.9, plus
+``flatness_per_decade`` per decade of crest above ``min_impact_crest``. Samples at or over
+``clip_level`` are clipped: how long a stretch stays clipped gives the amplitude it lost
+(A = L / cos(c pi / 2) for a share c clipped at level L), which restores the strikes of a
+rattle too loud for the microphone; an event with clipped samples must be tonal to
+``clipped_flatness`` instead, with no credit for its (estimated) crest, because shouting clips
+too. After an event ``refractory`` seconds pass before a new one can start. The floor follows
+quiet blocks: it drops at once and rises at most ``floor_rise`` dB/s, and it holds still during
+an event. ``SoundDetector.candidates`` (set it to a list) records every candidate and the test
+it failed.
 
 Events are reported when they end (so the duration is known): the latency is the event's
 length plus ``hangover`` plus up to one block.
@@ -45,15 +57,23 @@ class SoundSettings:
     threshold_db: float = 10.0
     min_band_fraction: float = 0.4
     low_cut: float = 150.0
-    min_duration: float = 0.09
+    min_duration: float = 0.06
     max_duration: float = 3.0
     hangover: float = 0.1
     refractory: float = 0.5
     floor_rise: float = 3.0
     min_level_dbfs: float = -75.0
-    min_impact_crest: float = 8.0
+    min_impact_crest: float = 10.0
     min_peak_band_fraction: float = 0.8
     impact_window: float = 0.004
+    min_impacts: int = 1
+    impact_rise: float = 8.0
+    impact_span: float = 0.02
+    max_flatness: float = 0.22
+    flatness_slope: float = 1.0
+    flatness_per_decade: float = 0.12
+    clipped_flatness: float = 0.2
+    clip_level: float = 0.98
 
     def __post_init__(self) -> None:
         def bad(name: str, why: str) -> PerceptionError:
@@ -69,12 +89,21 @@ class SoundSettings:
                                   f"0 < low < high <= {nyquist} Hz (half the sample rate)")
         if not 0 <= self.low_cut < self.band_low:
             raise bad("low_cut", f"must be in 0..band_low ({self.band_low} Hz)")
-        for name in ("min_band_fraction", "min_peak_band_fraction"):
+        for name in ("min_band_fraction", "min_peak_band_fraction", "max_flatness", "clipped_flatness"):
             if not 0 <= getattr(self, name) <= 1:
                 raise bad(name, "must be in 0..1")
+        if not 0 < self.clip_level <= 1:
+            raise bad("clip_level", "must be in (0, 1] (a share of full scale)")
+        if isinstance(self.min_impacts, bool) or not isinstance(self.min_impacts, int) or self.min_impacts < 0:
+            raise bad("min_impacts", "must be an integer >= 0")
+        if not self.impact_rise >= 1:
+            raise bad("impact_rise", "must be >= 1")
+        if not self.impact_span >= self.impact_window:
+            raise bad("impact_span", f"must be at least impact_window ({self.impact_window} s)")
         if not self.sample_rate * self.impact_window >= 8 or self.impact_window * 2 > self.block_seconds:
             raise bad("impact_window", f"must hold >= 8 samples and fit twice in a block ({self.block_seconds:.4f} s)")
-        for name in ("threshold_db", "min_duration", "hangover", "refractory", "floor_rise", "min_impact_crest"):
+        for name in ("threshold_db", "min_duration", "hangover", "refractory", "floor_rise", "min_impact_crest",
+                     "flatness_slope", "flatness_per_decade"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise bad(name, "must be a finite number >= 0")
@@ -107,7 +136,7 @@ def settings_from_mapping(data: Mapping[str, Any], sample_rate: int = 16000, pat
         raise PerceptionError(f"{path}: unknown detector setting(s) {sorted(unknown)}; known: {sorted(known)}")
     values.setdefault("sample_rate", sample_rate)
     for name, value in values.items():
-        if name in ("sample_rate", "block_size"):
+        if name in ("sample_rate", "block_size", "min_impacts"):
             if isinstance(value, bool) or not isinstance(value, int):
                 raise PerceptionError(f"{path}: detector.{name} must be an integer, got {value!r}")
         elif isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -148,6 +177,21 @@ class SoundEvent:
 
 
 @dataclass(frozen=True)
+class Candidate:
+    """A stretch of active blocks the detector weighed (``SoundDetector.candidates``), from its first strike."""
+
+    onset: float
+    duration: float
+    peak_fraction: float  # most of a block's power in the band
+    crest: float  # loudest 4 ms of band energy over the median
+    flatness: float  # median spectral flatness in the band over its blocks
+    strikes: int
+    loud_flatness: float = math.nan  # spectral flatness in the band of its loudest block
+    clipped: bool = False  # some of its samples reached clip_level
+    rejected: str = ""  # the test it failed ("" = an event)
+
+
+@dataclass(frozen=True)
 class BlockFeatures:
     """What the detector measured in one block (for plots and tuning)."""
 
@@ -165,6 +209,7 @@ class SoundDetector:
     def __init__(self, settings: SoundSettings | None = None) -> None:
         self.settings = settings or SoundSettings()
         self.trace: list[BlockFeatures] | None = None  # set to [] to record per-block features
+        self.candidates: list[Candidate] | None = None  # set to [] to record what was weighed and why
         self._prepare()
         self.reset()
 
@@ -193,6 +238,7 @@ class SoundDetector:
         self._buf_t0: float | None = None
         self._floor: float | None = None
         self._event: dict[str, Any] | None = None
+        self._last_sub: np.ndarray | None = None
         self._quiet_until = -math.inf
         if hasattr(self, "_zi"):
             self._zi[:] = 0.0
@@ -266,9 +312,22 @@ class SoundDetector:
         above_ms = float(spectrum[self._above].sum()) * self._norm
         level = 10 * math.log10(max(band_ms, 1e-20)) - _SINE_DB
         fraction = band_ms / above_ms if above_ms > 0 else 0.0
+        band = spectrum[self._band]
+        # Spectral flatness in the band (geometric over arithmetic mean): about 0.56 for a hiss
+        # (an "s"), far less for the ringing partials of struck metal.
+        flatness = float(np.exp(np.mean(np.log(band + 1e-30))) / (np.mean(band) + 1e-30))
         y, self._zi = self._sosfilt(self._sos, x, zi=self._zi)
         m = (len(y) // self._sub) * self._sub
         sub = np.mean(np.square(y[:m]).reshape(-1, self._sub), axis=1)
+        clipped = np.abs(x[:m]) >= st.clip_level
+        if clipped.any():
+            # A clipped stretch has lost its peaks, and with them its energy; how long a sine
+            # stays clipped tells its amplitude: clipped share c of a sine of amplitude A at level
+            # L means A = L / cos(c * pi / 2). That restores the strikes of a rattle too loud for
+            # the microphone.
+            share = clipped.reshape(-1, self._sub).mean(axis=1)
+            amplitude = st.clip_level / np.cos(0.5 * math.pi * np.minimum(share, 0.98))
+            sub = np.where(share > 0, np.maximum(sub, 0.5 * amplitude ** 2), sub)
         median = float(np.median(sub))
         crest = float(sub.max()) / median if median > 0 else 0.0
         if self._floor is None:
@@ -280,28 +339,25 @@ class SoundDetector:
         dt = st.block_seconds
         ended: SoundEvent | None = None
         ev = self._event
+        block = (t, band_ms, spectrum, sub, fraction, flatness, bool(clipped.any()))
         if ev is not None:
+            ev["blocks"].append(block)
             if active:
                 ev["end"] = t + dt
-                ev["power"] += band_ms
-                ev["blocks"] += 1
-                ev["spectrum"] += spectrum
-                ev["subs"].append(sub)
-                ev["kept"] = len(ev["subs"])
-                ev["fraction"] = max(ev["fraction"], fraction)
+                ev["kept"] = len(ev["blocks"])
                 if ev["end"] - ev["onset"] >= st.max_duration:
                     ended = self._finish()
             elif t - ev["end"] >= st.hangover:
                 ended = self._finish()
-            else:
-                ev["subs"].append(sub)
             if self._event is not None:
+                self._last_sub = sub
                 return ended
         elif active and t >= self._quiet_until:
-            self._event = {"onset": t, "end": t + dt, "power": band_ms, "blocks": 1,
-                           "spectrum": spectrum.copy(), "floor": self._floor, "subs": [sub], "kept": 1,
-                           "fraction": fraction}
+            self._event = {"onset": t, "end": t + dt, "floor": self._floor, "blocks": [block], "kept": 1,
+                           "before": self._last_sub}
+            self._last_sub = sub
             return None
+        self._last_sub = sub
         if not active:
             # Only quiet blocks teach the floor; it falls at once and climbs slowly.
             if level < self._floor:
@@ -314,18 +370,85 @@ class SoundDetector:
         st = self.settings
         ev, self._event = self._event, None
         assert ev is not None
-        duration = ev["end"] - ev["onset"]
-        if duration < st.min_duration or ev["fraction"] < st.min_peak_band_fraction:
-            return None
-        subs = np.concatenate(ev["subs"][: ev["kept"]])
+        blocks = ev["blocks"][: ev["kept"]]
+        per = len(blocks[0][3])
+        before = ev["before"] if ev["before"] is not None else np.zeros(0)
+        subs = np.concatenate([before] + [b[3] for b in blocks])
+        strikes = self._strikes(subs) - len(before)
+        strikes = strikes[strikes >= 0]
+        # An event whose first strike comes well after its first active block was started by
+        # something else (speech, a hiss) that ran into the rattle: it starts at the block of
+        # that strike instead.
+        b0 = int(strikes[0]) // per if len(strikes) else 0
+        if b0 * st.block_seconds < st.hangover:
+            b0 = 0
+        blocks = blocks[b0:]
+        subs = subs[len(before) + b0 * per:]
+        strikes = strikes[strikes >= b0 * per]
+        onset = blocks[0][0]
         median = float(np.median(subs))
-        if (float(subs.max()) / median if median > 0 else math.inf) < st.min_impact_crest:
+        loudest = max(blocks, key=lambda b: b[1])
+        cand = Candidate(onset, ev["end"] - onset, max(b[4] for b in blocks),
+                         float(subs.max()) / median if median > 0 else math.inf,
+                         float(np.median([b[5] for b in blocks])), len(strikes), loudest[5],
+                         any(b[6] for b in blocks))
+        cand = replace(cand, rejected=self._gate(cand))
+        if self.candidates is not None:
+            self.candidates.append(cand)
+        if cand.rejected:
             return None
         self._quiet_until = ev["end"] + st.refractory
-        level = 10 * math.log10(max(ev["power"] / ev["blocks"], 1e-20)) - _SINE_DB
-        band_spec = np.where(self._band, ev["spectrum"], 0.0)
+        level = 10 * math.log10(max(float(np.mean([b[1] for b in blocks])), 1e-20)) - _SINE_DB
+        band_spec = np.where(self._band, np.sum([b[2] for b in blocks], axis=0), 0.0)
         pitch = float(self._freqs[int(np.argmax(band_spec))])
-        return SoundEvent(ev["onset"], duration, pitch, level, level - ev["floor"])
+        return SoundEvent(onset, cand.duration, pitch, level, level - ev["floor"])
+
+    def _gate(self, c: Candidate) -> str:
+        """The first test a candidate fails, or ""."""
+        st = self.settings
+        if c.strikes < st.min_impacts:
+            return "strikes"
+        if c.duration < st.min_duration:
+            return "duration"
+        if c.peak_fraction < st.min_peak_band_fraction:
+            return "peak_band_fraction"
+        if c.crest < st.min_impact_crest:
+            return "impact_crest"
+        # Ringing metal is tonal; the more of its power lies in the band, and the sharper its
+        # strikes, the less that must show (a dense rattle of many coins rings at many pitches).
+        # A clipped event's crest is an estimate, so it buys nothing there.
+        allowed = (st.clipped_flatness if c.clipped else st.max_flatness) + st.flatness_slope * (c.peak_fraction - 0.9)
+        if not c.clipped and st.min_impact_crest > 0 and c.crest > st.min_impact_crest:
+            allowed += st.flatness_per_decade * math.log10(c.crest / st.min_impact_crest)
+        if c.flatness > allowed:
+            return "flatness"
+        return ""
+
+    def _strikes(self, subs: np.ndarray) -> np.ndarray:
+        """Where the coins strike: indices of 4 ms band energies that rise ``impact_rise`` times
+        over their least in the ``impact_span`` before, are a local peak, reach 5 % of the
+        loudest, and come at least 3 sub-blocks after the last strike."""
+        st = self.settings
+        look = max(1, int(round(st.impact_span / st.impact_window)))
+        if len(subs) <= look:
+            return np.zeros(0, np.int64)
+        from numpy.lib.stride_tricks import sliding_window_view
+
+        before = sliding_window_view(subs[:-1], look).min(axis=1)  # before[i] = least of subs[i .. i+look-1]
+        cand = subs[look:]
+        nxt = np.append(subs[look + 1:], 0.0)
+        hits = np.nonzero((cand >= st.impact_rise * np.maximum(before, 1e-30)) & (cand >= 0.05 * subs.max())
+                          & (cand >= nxt))[0] + look
+        # A rise takes a sub-block or two: the strike itself is where the energy leaves the floor.
+        out, last = [], -10
+        for i in hits:
+            if i - last >= 3:
+                j = i
+                while j > 0 and subs[j - 1] >= st.impact_rise * before[max(i - look, 0)] and i - j < 2:
+                    j -= 1
+                out.append(j)
+                last = i
+        return np.asarray(out, np.int64)
 
 
 def score(detected: list[SoundEvent], truth: list[tuple[float, float]], duration: float,
