@@ -170,6 +170,7 @@ def test_microphone_node_says_what_to_install_or_which_devices_exist():
 def test_run_time_parameters_change_the_running_detectors():
     # The parameter callbacks, with the nodes in this process (set_parameters is what the
     # parameter services call on a robot).
+    from playmates.perception.templates import load_templates
     from playmates_ros.blob_detector import BlobDetectorNode
     from playmates_ros.ros import Parameter, rclpy
     from playmates_ros.sound_detector import SoundDetectorNode
@@ -182,8 +183,12 @@ def test_run_time_parameters_change_the_running_detectors():
         assert blob.detector.templates.colours["pink"].hue_max == 155
         bad = blob.set_parameters([Parameter("green.saturation_min", value=300)])
         assert not bad[0].successful and "saturation_min=300 is outside 0..255" in bad[0].reason
-        assert blob.detector.templates.colours["green"].saturation_min == 80
-        assert blob.get_parameter("green.saturation_min").value == 80
+        shipped = load_templates().colours["green"].saturation_min  # unchanged by the refused value
+        assert blob.detector.templates.colours["green"].saturation_min == shipped
+        assert blob.get_parameter("green.saturation_min").value == shipped
+        # The template field issue 16 added is a parameter too.
+        assert blob.set_parameters([Parameter("orange.saturation_core", value=190)])[0].successful
+        assert blob.detector.templates.colours["orange"].saturation_core == 190
         sound = SoundDetectorNode()
         assert sound.set_parameters([Parameter("threshold_db", value=14.0)])[0].successful
         assert sound.detector.settings.threshold_db == 14.0
