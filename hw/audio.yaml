@@ -18,7 +18,7 @@ detector:
   min_duration: 0.06    # s: shorter bursts (claps, clicks) are not events
   max_duration: 3.0     # s: a longer sound is reported and the floor allowed to adapt
   hangover: 0.1         # s: gaps between coin impacts shorter than this do not end an event
-  refractory: 0.5       # s after an event in which nothing new starts: one rattle, one event
+  refractory: 0.6       # s after an event in which nothing new starts: one rattle (up to 0.7 s), one event
   floor_rise: 3.0       # dB/s: how fast the noise floor may climb (it falls at once)
   min_level_dbfs: -75.0 # band level below which nothing is an event (digital silence)
   min_impact_crest: 10.0 # the loudest 4 ms of an event must hold this times its median band energy (impacts)

@@ -60,7 +60,7 @@ class SoundSettings:
     min_duration: float = 0.06
     max_duration: float = 3.0
     hangover: float = 0.1
-    refractory: float = 0.5
+    refractory: float = 0.6
     floor_rise: float = 3.0
     min_level_dbfs: float = -75.0
     min_impact_crest: float = 10.0
