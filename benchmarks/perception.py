@@ -5,11 +5,15 @@ Run: /work/venv/bin/python benchmarks/perception.py [--frames N]
 Prints ms per 640x480 frame for the blob detector (as configured: HSV once, half-resolution
 components, fragment merging, camera model) next to a straightforward baseline measured in the
 same run (per colour: HSV conversion, cv2.inRange and cv2.connectedComponentsWithStats at full
-resolution, no merging); the renderer's ms per frame (the virtual camera's cost); and the sound
-detector's CPU seconds per second of audio and its detection latency (true onset -> the event
-is returned, in stream time). Floors from issue 4: blobs < 3 ms/frame, audio far faster than
-real time. Timings are CPU time (medians of several rounds), which a shared machine disturbs less than
-wall time.
+resolution, no merging), on three sets of frames: the playground, rooms of the perception corpus
+(wooden and patterned tables, books, hands; playmates_sim.corpus), and those rooms with an orange
+template that lights up the wooden tables (the one hw/colours.yaml shipped before issue 16:
+saturation >= 110) so that one template takes up to the whole frame; then the renderer's ms per
+frame (the virtual camera's cost); and the sound detector's CPU seconds per second of audio and
+its detection latency (true onset -> the event is returned, in stream time). Floors from issues 4
+and 16: blobs <= 3 ms/frame, also when a template fires on a large area; audio far faster than
+real time. Timings are CPU time (medians of several rounds), which a shared machine disturbs
+less than wall time.
 """
 
 from __future__ import annotations
@@ -76,6 +80,11 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=40, help="frames per round (default 40)")
     args = parser.parse_args()
     cv2.setNumThreads(1)  # one core per node on the robot; also steadier figures here
+    # numpy's BLAS too: the renderer's large products otherwise leave its worker threads spinning
+    # on the second core while the detector is timed, which inflated the detector's CPU time 1.5-2x.
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
     camera = load_camera()
     templates = load_templates()
     renderer = Renderer(camera)
@@ -95,7 +104,34 @@ def main() -> None:
     print(f"  detector (HSV once, scale 2, merging, camera model): {ours:6.2f} ms/frame  ({1e3 / ours:5.0f} fps)")
     print(f"  baseline (per colour HSV + inRange + components):    {base:6.2f} ms/frame  ({1e3 / base:5.0f} fps)")
     print(f"  baseline with one shared HSV conversion:            {once:6.2f} ms/frame  ({1e3 / once:5.0f} fps)")
-    print(f"  ratio baseline/detector: {base / ours:.2f}x   floor < 3 ms: {'met' if ours < 3 else 'NOT met'}")
+    print(f"  ratio baseline/detector: {base / ours:.2f}x   floor <= 3 ms: {'met' if ours <= 3 else 'NOT met'}")
+
+    from playmates_sim import corpus
+
+    rooms = [(f.image, f.tilt) for f in corpus.scene_corpus(camera, 5, per_cell=max(1, args.frames // 24))]
+    leaky = templates.replace_colour(templates.colours["orange"].with_values(
+        hue_min=6, hue_max=20, saturation_min=110, saturation_core=0))
+    leaky_detector = BlobDetector(leaky, camera)
+    wooden = [(f.image, f.tilt) for f in corpus.scene_corpus(camera, 6, tables=("oak", "walnut", "cherry"),
+                                                             per_cell=max(1, args.frames // 12))]
+    shares = []
+    for image, tilt in wooden:
+        leaky_detector.detect(image, tilt)
+        shares.append(leaky_detector.coverage["orange"].fraction)
+    for title, det, items, tmpl in (
+            (f"corpus rooms ({len(rooms)} frames: 6 tables, 4 light levels, books, hands, JPEG), shipped templates",
+             detector, rooms, templates),
+            (f"wooden tables ({len(wooden)} frames), orange saturation >= 110: it takes {100 * np.median(shares):.0f}% "
+             f"of a frame (median, up to {100 * max(shares):.0f}%)", leaky_detector, wooden, leaky)):
+        ms = per_call_ms(lambda it, det=det: det.detect(it[0], it[1]), items)
+        # The costliest frame's own cost: the best of 5 rounds on it (a shared machine only adds).
+        worst = max(min(per_call_ms(lambda it, det=det: det.detect(it[0], it[1]), [it], rounds=1) for _ in range(5))
+                    for it in items)
+        b = per_call_ms(lambda it, tmpl=tmpl: baseline(it[0], tmpl), items)
+        print(title)
+        print(f"  detector: {ms:6.2f} ms/frame   baseline: {b:6.2f} ms/frame   ratio {b / ms:.2f}x   "
+              f"floor <= 3 ms: {'met' if ms <= 3 else 'NOT met'}")
+        print(f"  costliest frame: {worst:.2f} ms (best of 5 rounds on it; {'within' if worst <= 3 else 'over'} 3 ms)")
 
     poses = [CameraPose(0, 0, 0.01 * k, 0.45) for k in range(args.frames)]
     for cam in (camera, camera.scaled(320, 240)):

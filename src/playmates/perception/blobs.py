@@ -19,9 +19,11 @@ Fragments of one colour are merged when the gap between them is small, the union
 (``merge_max_aspect``) and fills the smallest circle around it (``merge_min_fill``), and they are
 not both *whole*: a fragment that fills its own smallest circle (``whole_fill``) is an object by
 itself, so two toys of one colour stay two blobs however close they are, as long as background
-shows between them. Each blob's bearing, distance and physical diameter come from the camera
-model; the size class is the class whose diameter is nearest the estimate (not the pixel area,
-which also depends on distance).
+shows between them. Blobs more ragged than ``min_fill`` of their smallest circle are dropped
+(noise, a stripe of table), unless cut by the image border. Each blob's bearing, distance and
+physical diameter come from the camera model; the size class is the class whose diameter is
+nearest the estimate (not the pixel area, which also depends on distance), and a blob smaller
+than ``speck_size`` of the smallest class is a speck, not an object.
 """
 
 from __future__ import annotations
@@ -198,9 +200,6 @@ class BlobDetector:
                 area = int(round(frag.area * s * s))
                 if not template.area_min * area_scale <= area <= template.area_max * area_scale:
                     continue
-                border = frag.x0 <= 0 or frag.y0 <= 0 or frag.x1 >= work_w or frag.y1 >= work_h
-                if frag.fill < self.settings.min_fill and not border:
-                    continue  # ragged: noise, a stripe of table, an edge
                 # Centroids of the working grid map back with (c + 0.5) * s - 0.5.
                 cx = (frag.sx / frag.area + 0.5) * s - 0.5
                 cy = (frag.sy / frag.area + 0.5) * s - 0.5
@@ -208,6 +207,9 @@ class BlobDetector:
                 blob = self._locate(Blob(name, cx, cy, area, box, fragments=frag.count), camera, neck_tilt)
                 if blob.diameter < smallest * self.settings.speck_size:
                     continue  # a speck: far smaller than any object could look, even half hidden
+                border = frag.x0 <= 0 or frag.y0 <= 0 or frag.x1 >= work_w or frag.y1 >= work_h
+                if not border and frag.fill < self.settings.min_fill:
+                    continue  # ragged: noise, a stripe of table, an edge
                 found.append(blob)
             found.sort(key=lambda b: -b.area)
             self.coverage[name] = Coverage(name, coverage.fraction, coverage.components, len(found), coverage.coarse)
@@ -218,7 +220,7 @@ class BlobDetector:
                    area_scale: float) -> tuple[list[_Fragment], Coverage]:
         st = self.settings
         s = st.scale
-        if st.opening:
+        if st.opening and cv2.countNonZero(mask):
             # Cuts the thin bridges that blur and JPEG's halved chroma lay across a narrow gap
             # between two objects, and drops single-pixel speckle.
             mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, self._kernel)
@@ -235,12 +237,18 @@ class BlobDetector:
             # partly below it: background of the object's hue (a wooden table) with perhaps an
             # object glued to it. What reaches the core saturation in them is kept; the rest was
             # background. One mask for all of them, labelled once.
+            # Over the boxes' union only, with a margin so the opening sees the zeros around it.
+            x0 = max(min(b[0] for b in failed) - 2, 0)
+            y0 = max(min(b[1] for b in failed) - 2, 0)
+            x1 = min(max(b[0] + b[2] for b in failed) + 2, mask.shape[1])
+            y1 = min(max(b[1] + b[3] for b in failed) + 2, mask.shape[0])
             strict = np.zeros_like(mask)
             for rx, ry, rw, rh in failed:
                 strict[ry:ry + rh, rx:rx + rw] = mask[ry:ry + rh, rx:rx + rw]
-            strict &= cv2.inRange(hsv[..., 1], template.saturation_core, 255)
+            window = strict[y0:y1, x0:x1]
+            window &= cv2.inRange(hsv[y0:y1, x0:x1], (0, template.saturation_core, 0), (255, 255, 255))
             if st.opening:
-                strict = cv2.morphologyEx(strict, cv2.MORPH_OPEN, self._kernel)
+                strict[y0:y1, x0:x1] = cv2.morphologyEx(window, cv2.MORPH_OPEN, self._kernel)
             more, n, _ = self._label(strict, hsv, template, keep_area, coarse=False, core=False)
             frags += more
             components += n
