@@ -111,7 +111,7 @@ def test_check_says_which_template_lights_up_a_wooden_table(tmp_path, capsys):
     out = capsys.readouterr().out
     orange = next(line for line in out.splitlines() if line.startswith("orange: takes"))
     assert float(orange.split()[2].rstrip("%")) > 30
-    assert "warning: orange takes" in out and "--background" in out
+    assert "warning: orange takes" in out and "--background" in out and "warning: pink" not in out
     assert cv2.imread(str(overlay)).shape == (480, 640, 3)
     # With the shipped templates the same frame is clean.
     assert main(["perception", "check", str(image), "--neck-tilt", "0.7", "--json"]) == 0

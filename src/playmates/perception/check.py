@@ -2,8 +2,8 @@
 
 ``check_frame`` runs the detector on a frame and, per template, reports the share of the frame
 its box takes, the largest regions it takes (box, area, mean HSV), and the blobs that survive;
-a template that takes much of the frame, or regions that do not become blobs, is flagged with
-what to do (``playmates perception check``). ``overlay`` draws it: each template's pixels tinted
+a template that takes much of the frame outside its blobs, or regions that do not become
+blobs, is flagged with what to do (``playmates perception check``). ``overlay`` draws it: each template's pixels tinted
 in its display colour, the blobs boxed.
 """
 
@@ -16,7 +16,7 @@ import numpy as np
 
 from playmates.perception.blobs import Blob, BlobDetector
 
-#: A template taking more of the frame than this is lighting up the room, not an object.
+#: A template taking more of the frame than this outside its blobs is lighting up the room.
 LARGE_SHARE = 0.05
 
 
@@ -63,9 +63,15 @@ def check_frame(detector: BlobDetector, image: np.ndarray, neck_tilt: float | No
             box = (x * s, y * s, w * s, h * s)
             made = any(_overlap(box, b.bbox) > 0.3 for b in mine)
             report.regions.append(Region(box, a * s * s, (hue, int(pix[:, 1].mean()), int(pix[:, 2].mean())), made))
-        if share > LARGE_SHARE:
+        # What the template takes outside its blobs' boxes is what it takes of the room.
+        outside = mask.copy()
+        for b in mine:
+            x, y, w, h = (v // s for v in b.bbox)
+            outside[y:y + h, x:x + w] = 0
+        loose = cv2.countNonZero(outside) / mask.size
+        if loose > LARGE_SHARE:
             report.warnings.append(
-                f"{name} takes {100 * share:.1f}% of the frame: a background of its hue (a table, a wall)? "
+                f"{name} takes {100 * loose:.1f}% of the frame outside its blobs: a background of its hue (a table, a wall)? "
                 f"Calibrate with a frame of that background: playmates perception calibrate --colour {name} "
                 f"... --background FRAME")
         big = [r for r in report.regions if not r.blob and r.area >= template.area_min * 4
