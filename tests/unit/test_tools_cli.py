@@ -20,4 +20,4 @@ def test_help_answers(capsys):
     with pytest.raises(SystemExit):
         main(["topic", "echo", "--help"])
     out = capsys.readouterr().out
-    assert "--once" in out and "--qos-reliability" in out and "message type" in out
+    assert "--once" in out and "--qos-reliability" in out and "Type of the ROS message" in out

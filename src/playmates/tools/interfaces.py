@@ -32,6 +32,7 @@ __all__ = [
     "message_to_yaml",
     "normalize_type_name",
     "set_message_fields",
+    "stamp_fields",
     "type_name",
 ]
 
@@ -254,6 +255,33 @@ def set_message_fields(msg: Any, values: Any, *, where: str | None = None) -> An
         except (AssertionError, TypeError, ValueError, OverflowError) as exc:
             raise ToolError(f"{here}: {value!r} does not fit ({exc or 'out of range'})") from None
     return msg
+
+
+def stamp_fields(msg: Any, values: Any) -> list[Any]:
+    """The builtin_interfaces/Time objects of ``msg`` that ``values`` set to ``now``/``auto``.
+
+    ``ros2 topic pub`` stamps them again before every message it publishes (rosidl_runtime_py's
+    ``set_message_fields(..., expand_header_auto=True, expand_time_now=True)`` returns setters).
+    """
+    found: list[Any] = []
+    if not isinstance(values, dict):
+        return found
+    for name, value in values.items():
+        current = getattr(msg, name, None)
+        if current is None or not hasattr(type(current), "SLOT_TYPES"):
+            if isinstance(current, list) and isinstance(value, list):
+                for item, sub in zip(current, value):
+                    if hasattr(type(item), "SLOT_TYPES"):
+                        found += stamp_fields(item, sub)
+            continue
+        kind = type_name(current)
+        if kind == "builtin_interfaces/msg/Time" and value == "now":
+            found.append(current)
+        elif kind == "std_msgs/msg/Header" and value == "auto":
+            found.append(current.stamp)
+        else:
+            found += stamp_fields(current, value)
+    return found
 
 
 def message_from_yaml(identifier: str, text: str | None) -> Any:

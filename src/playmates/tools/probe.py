@@ -35,11 +35,15 @@ def hidden(name: str) -> bool:
 class Probe:
     """A hidden node with its own context and executor; use as a context manager."""
 
-    def __init__(self, name: str | None = None, *, domain_id: int | None = None) -> None:
+    def __init__(self, name: str | None = None, *, domain_id: int | None = None,
+                 use_sim_time: bool = False) -> None:
+        from rclpy.parameter import Parameter
+
         self.context = Context()
         rclpy.init(args=[], context=self.context, domain_id=domain_id)
         self.name = name or f"_playmates_cli_{os.getpid()}"
-        self.node = Node(self.name, context=self.context, start_parameter_services=False)
+        self.node = Node(self.name, context=self.context, start_parameter_services=False,
+                         parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)])
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.joined = time.monotonic()
