@@ -138,7 +138,7 @@ def test_the_bag_holds_every_message_with_types_definitions_hashes_and_qos(bag):
     info = start_module("playmates.bag", "info", str(bag))
     assert info.wait_exit(10) == 0
     assert "Topic: /src/blobs   | Type: playmates_msgs/msg/BlobArray | Count:" in info.output
-    assert f"Messages:           {sum(len(v) for v in messages.values())}" in info.output
+    assert f"Messages:          {sum(len(v) for v in messages.values())}" in info.output
 
 
 def test_play_gives_identical_bytes_with_the_original_timing(bag):

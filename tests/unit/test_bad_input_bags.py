@@ -61,7 +61,7 @@ def test_issue_13_item_3_a_corrupted_chunk_in_the_middle_is_skipped_not_fatal(tm
         assert "chunk 3 of 6" in warnings and "10 message(s) (5 on /chatter, 5 on /jimmy/blob) are skipped" in warnings
         assert list(bag.messages()) == [m for m in written if m not in lost]  # the player iterates this
         assert list(bag.messages({"/chatter"}, start_ns=written[40][1])) == [m for m in written[40:] if m[0] == "/chatter"]
-        assert "Messages:           50" in format_info(info)
+        assert "Messages:          50" in format_info(info)
     fixed = reindex(path)
     assert fixed.warnings == [] and fixed.message_count == 50
     assert (path / "session.mcap.damaged").exists()  # the original is kept
@@ -76,10 +76,10 @@ def test_bag_info_and_reindex_commands_on_a_corrupted_chunk(tmp_path):
     shown = run_cli("info", str(path))
     assert shown.returncode == 0, shown.stderr
     assert "warning:" in shown.stderr and "chunk 4 of 6" in shown.stderr
-    assert "Messages:           50" in shown.stdout
+    assert "Messages:          50" in shown.stdout
     fixed = run_cli("reindex", str(path))
     assert fixed.returncode == 0, fixed.stderr
-    assert "Messages:           50" in fixed.stdout
+    assert "Messages:          50" in fixed.stdout
 
 
 def test_bag_play_plays_every_message_after_a_corrupted_chunk(tmp_path):
@@ -153,7 +153,7 @@ def test_metadata_message_count_that_is_not_a_count_is_flagged(tmp_path):
     assert "`playmates bag reindex" in warnings
     shown = run_cli("info", str(path))
     assert "warning:" in shown.stderr and "message_count -7" in shown.stderr
-    assert "Messages:           60" in shown.stdout and "-7" not in shown.stdout
+    assert "Messages:          60" in shown.stdout and "-7" not in shown.stdout
 
 
 @pytest.mark.parametrize("value", ["many", None, 2.5, True])

@@ -86,15 +86,26 @@ def test_an_intact_bag_reads_back_every_message_in_order(bag):
 
 
 def test_info_is_laid_out_like_ros2_bag_info(bag):
+    """rosbag2_py's format_bag_meta_data (rosbag2 Jazzy): a leading empty line, labels padded to
+    column 19, one topic per line without padding, sizes in KiB with one decimal."""
     path, _ = bag
     with BagReader(path) as reader:
         text = format_info(reader.info)
-    lines = text.splitlines()
-    assert lines[0] == "Files:              session.mcap"
-    assert "Duration:           3.990000000s" in lines
-    assert "Messages:           400" in lines
-    assert "Topic information:  Topic: /chatter    | Type: std_msgs/msg/String     | Count: 200 | Serialization Format: cdr" in lines
-    assert "                    Topic: /jimmy/blob | Type: playmates_msgs/msg/Blob | Count: 200 | Serialization Format: cdr" in lines
+        size = reader.info.size_bytes
+    lines = text.split("\n")
+    assert lines[0] == ""
+    assert lines[1] == "Files:             session.mcap"
+    assert lines[2] == f"Bag size:          {size / 1024:.1f} KiB"
+    assert lines[3:6] == ["Storage id:        mcap", "ROS Distro:        rosbags", "Duration:          3.990000000s"]
+    assert lines[6].startswith("Start:             ") and lines[6].endswith(f"({START // 10**9}.000000000)")
+    assert lines[7].endswith(f"({START // 10**9 + 3}.990000000)")
+    assert lines[8:] == [
+        "Messages:          400",
+        "Topic information: Topic: /chatter | Type: std_msgs/msg/String | Count: 200 | Serialization Format: cdr",
+        "                   Topic: /jimmy/blob | Type: playmates_msgs/msg/Blob | Count: 200 | Serialization Format: cdr",
+        "Service:           0",
+        "Service information: ",
+    ]
 
 
 def test_missing_and_not_a_bag(tmp_path):

@@ -17,47 +17,72 @@ _S = 1_000_000_000
 
 
 def _size(n: int) -> str:
-    for unit in ("B", "KiB", "MiB", "GiB"):
-        if n < 1024 or unit == "GiB":
-            return f"{n:.1f} {unit}" if unit != "B" else f"{n} B"
-        n /= 1024  # type: ignore[assignment]
-    return f"{n} B"
+    """rosbag2's format_file_size: B without decimals, then KiB, MiB, GiB, TiB with one."""
+    size, index = float(n), 0
+    units = ("B", "KiB", "MiB", "GiB", "TiB")
+    while size >= 1024 and index < 4:
+        size /= 1024
+        index += 1
+    return f"{size:.{0 if index == 0 else 1}f} {units[index]}"
+
+
+def _seconds(ns: int) -> str:
+    sec, nsec = divmod(ns, _S)
+    return f"{sec}.{nsec:09d}"
 
 
 def _stamp(ns: int) -> str:
     sec, nsec = divmod(ns, _S)
-    return time.strftime("%b %e %Y %H:%M:%S", time.localtime(sec)) + f".{nsec:09d} ({sec}.{nsec:09d})"
+    return time.strftime("%b %e %Y %H:%M:%S", time.localtime(sec)) + f".{nsec:09d} ({_seconds(ns)})"
 
 
-def format_info(info: BagInfo) -> str:
-    """The bag's summary, laid out like ``ros2 bag info``."""
-    label = 20
-    lines = [
-        f"{'Files:':<{label}}{', '.join(f.name for f in info.files)}",
-        f"{'Bag size:':<{label}}{_size(info.size_bytes)}",
-        f"{'Storage id:':<{label}}{info.storage_id}",
-        f"{'ROS Distro:':<{label}}{info.ros_distro or 'unknown'}",
-        f"{'Duration:':<{label}}{info.duration_ns / _S:.9f}s",
-        f"{'Start:':<{label}}{_stamp(info.start_ns) if info.message_count else '-'}",
-        f"{'End:':<{label}}{_stamp(info.end_ns) if info.message_count else '-'}",
-        f"{'Messages:':<{label}}{info.message_count}",
+#: rosbag2's indentation: the longest label ("Topic information: ") less one.
+_INDENT = 19
+
+
+def format_info(info: BagInfo, only_topic: bool = False) -> str:
+    """The bag's summary as ``ros2 bag info`` prints it (rosbag2_py's format_bag_meta_data).
+
+    It starts with an empty line and ends with ``Service information: `` (or, with
+    ``only_topic``, after the topics), as there; print() it.
+    """
+    services = [t for t in info.topics if t.is_service_event]
+    topics = [t for t in info.topics if not t.is_service_event]
+    pad = " " * _INDENT
+    out = ["", "Files:             " + (f"\n{pad}".join(f.name for f in info.files))]
+    start = info.start_ns if info.message_count else 0
+    out += [
+        f"Bag size:          {_size(info.size_bytes)}",
+        f"Storage id:        {info.storage_id}",
+        f"ROS Distro:        {info.ros_distro or 'unknown'}",
+        f"Duration:          {_seconds(info.duration_ns)}s",
+        f"Start:             {_stamp(start)}",
+        f"End:               {_stamp(start + info.duration_ns)}",
+        f"Messages:          {info.message_count - sum(s.count for s in services)}",
     ]
-    if info.topics:
-        width = max(len(t.name) for t in info.topics)
-        twidth = max(len(t.type) for t in info.topics)
-        first = True
-        for topic in info.topics:
-            head = "Topic information:" if first else ""
-            lines.append(
-                f"{head:<{label}}Topic: {topic.name:<{width}} | Type: {topic.type:<{twidth}} | "
-                f"Count: {topic.count} | Serialization Format: {topic.serialization_format}"
-            )
-            first = False
-    else:
-        lines.append(f"{'Topic information:':<{label}}")
-    lines.append(f"{'Service:':<{label}}0")
-    lines.append(f"{'Service information:':<{label}}")
-    return "\n".join(lines) + "\n"
+    lines = [f"Topic: {t.name} | Type: {t.type} | Count: {t.count} | Serialization Format: {t.serialization_format}"
+             for t in topics]
+    out.append("Topic information: " + f"\n{pad}".join(lines))
+    text = "\n".join(out) + "\n"
+    if only_topic:
+        return text
+    text += f"Service:           {len(services)}\nService information: "
+    if services:
+        text += f"\n{pad}  ".join(
+            f"Service: {s.service_name} | Type: {s.service_type} | Event Count: {s.count} | "
+            f"Serialization Format: {s.serialization_format}" for s in services) + "\n"
+    return text
+
+
+def format_service_info(services: list[TopicRecord]) -> str:
+    """``ros2 bag info -v``'s service part (rosbag2_py's format_service_info); print() it."""
+    label = "Service information: "
+    text = f"Service:           {len(services)}\n{label}"
+    if services:
+        text += ("\n" + " " * len(label)).join(
+            f"Service: {s.service_name} | Type: {s.service_type} | Request Count: {s.count} | Response Count: 0 | "
+            f"Serialization Format: {s.serialization_format}" for s in services) + "\n"
+    return text
 
 
 def _type_hash(topic: TopicRecord) -> str:

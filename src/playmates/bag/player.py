@@ -3,12 +3,15 @@
 Every message is due at ``t0 + (stamp - first_stamp) / rate`` on the monotonic clock and the
 player waits for that instant, so timing errors do not add up over a long bag the way a sleep of
 each inter-message gap would. ``/clock`` (rosgraph_msgs/Clock), when asked for, is interleaved on
-the same schedule and carries the bag time of the moment.
+the same schedule and carries the bag time of the moment. Pausing (rosbag2's ``--start-paused``
+and pause key) stops that schedule: ``t0`` moves on by the time spent paused. Topics are chosen
+as rosbag2 chooses them: ``--topics``, ``--regex``, then ``--exclude-regex``/``--exclude-topics``.
 """
 
 from __future__ import annotations
 
 import logging
+import re
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -66,6 +69,13 @@ class Player:
         clock_hz: float | None = None,
         start_offset: float = 0.0,
         on_message: Callable[[str], None] | None = None,
+        regex: str = "",
+        exclude_regex: str = "",
+        exclude_topics: Sequence[str] = (),
+        playback_duration: float | None = None,
+        playback_until_ns: int | None = None,
+        start_paused: bool = False,
+        delay: float = 0.0,
     ) -> None:
         if not rate > 0:
             raise BagError(f"--rate {rate} must be greater than 0")
@@ -73,21 +83,44 @@ class Player:
             raise BagError(f"--clock {clock_hz} Hz must be greater than 0")
         if start_offset < 0:
             raise BagError(f"--start-offset {start_offset} must not be negative")
+        if delay < 0:
+            raise BagError(f"--delay {delay} must not be negative")
         self.node = node
         self.bag = bag
         self.rate = rate
         self.loop = loop
         self.clock_hz = clock_hz
         self.on_message = on_message
+        self.delay = delay
         info = bag.info
         self.start_ns = info.start_ns + int(start_offset * _S)
         if info.message_count and self.start_ns > info.end_ns:
             raise BagError(
                 f"--start-offset {start_offset} s is past the end of {info.path} ({info.duration_ns / _S:.3f} s long)"
             )
+        # rosbag2: the later of --playback-duration and --playback-until-* ends the playback.
+        ends = []
+        if playback_duration is not None:
+            ends.append(self.start_ns + int(playback_duration * _S))
+        if playback_until_ns is not None:
+            ends.append(playback_until_ns)
+        self.end_ns = max(ends) if ends else None
         selected = [absolute(t) for t in topics] if topics else [t.name for t in info.topics]
         for name in selected:
             info.topic(name)  # BagError naming the topics the bag has
+        patterns = {}
+        for flag, text in (("--regex", regex), ("--exclude-regex", exclude_regex)):
+            try:
+                patterns[flag] = re.compile(text) if text else None
+            except re.error as exc:
+                raise BagError(f"{flag} {text!r} is not a regular expression: {exc}") from None
+        if patterns["--regex"] is not None and not topics:
+            selected = [name for name in selected if patterns["--regex"].search(name)]
+        excluded = {absolute(t) for t in exclude_topics}
+        if clock_hz:
+            excluded.add("/clock")  # rosbag2: the bag's own /clock is not played with --clock
+        selected = [name for name in selected if name not in excluded
+                    and not (patterns["--exclude-regex"] and patterns["--exclude-regex"].search(name))]
         self.remaps = dict(remaps or {})
         unknown = [s for s in self.remaps if s not in selected]
         if unknown:
@@ -98,6 +131,11 @@ class Player:
         self._selected = selected
         self._clock_pub: Any = None
         self.stopped = threading.Event()
+        self._running = threading.Event()
+        if not start_paused:
+            self._running.set()
+        self._paused_at: float | None = time.monotonic() if start_paused else None
+        self._anchor = 0.0
 
     def open(self) -> None:
         """Create one publisher per played topic with the QoS its publishers had when recorded."""
@@ -136,36 +174,63 @@ class Player:
     def stop(self) -> None:
         """Ask :meth:`play` to return (from a signal handler or another thread)."""
         self.stopped.set()
+        self._running.set()
+
+    @property
+    def paused(self) -> bool:
+        return not self._running.is_set()
+
+    def toggle_paused(self) -> None:
+        """Pause or resume (rosbag2's SPACE key); the schedule resumes where it stopped."""
+        if self._running.is_set():
+            self._paused_at = time.monotonic()
+            self._running.clear()
+            log.info("Pausing play.")
+        else:
+            if self._paused_at is not None:
+                self._anchor += time.monotonic() - self._paused_at
+                self._paused_at = None
+            self._running.set()
+            log.info("Resuming play.")
 
     def _publish_clock(self, bag_ns: int) -> None:
         sec, nanosec = divmod(max(bag_ns, 0), _S)
         self._clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=nanosec)))
 
-    def _wait_until(self, due: float, anchor: float, clock_next: float | None) -> float | None:
-        """Sleep until ``due`` (monotonic), publishing /clock ticks on the way."""
+    def _wait_until(self, due_offset: float, clock_next: float | None) -> float | None:
+        """Sleep until ``anchor + due_offset`` (monotonic), publishing /clock ticks on the way."""
         while not self.stopped.is_set():
+            if not self._running.is_set():
+                self._running.wait(0.1)
+                continue
             now = time.monotonic()
             if clock_next is not None and now >= clock_next:
-                self._publish_clock(self.start_ns + int((now - anchor) * self.rate * _S))
+                self._publish_clock(self.start_ns + int((now - self._anchor) * self.rate * _S))
                 clock_next += 1.0 / self.clock_hz  # type: ignore[operator]
                 if clock_next < now:  # we fell behind (a stall): do not burst to catch up
                     clock_next = now + 1.0 / self.clock_hz  # type: ignore[operator]
                 continue
+            due = self._anchor + due_offset
             if now >= due:
                 break
             wake = due if clock_next is None else min(due, clock_next)
-            self.stopped.wait(max(0.0, wake - now))
+            self.stopped.wait(max(0.0, min(wake - now, 0.1)))
         return clock_next
 
     def play(self) -> int:
         """Publish the selected messages on schedule; return how many were published."""
         topics = set(self.outputs)
         while not self.stopped.is_set():
-            anchor = time.monotonic()
-            clock_next = anchor if self._clock_pub is not None else None
+            if self.delay > 0:
+                self.stopped.wait(self.delay)
+            while not self._running.is_set() and not self.stopped.is_set():
+                self._running.wait(0.1)  # --start-paused: nothing is due before the first resume
+            self._anchor = time.monotonic()
+            clock_next = self._anchor if self._clock_pub is not None else None
             for topic, stamp, data in self.bag.messages(topics, start_ns=self.start_ns):
-                due = anchor + (stamp - self.start_ns) / _S / self.rate
-                clock_next = self._wait_until(due, anchor, clock_next)
+                if self.end_ns is not None and stamp > self.end_ns:
+                    break
+                clock_next = self._wait_until((stamp - self.start_ns) / _S / self.rate, clock_next)
                 if self.stopped.is_set():
                     break
                 out = self.outputs[topic]

@@ -45,6 +45,19 @@ class TopicRecord:
     msgdef: str = ""
     count: int = 0
 
+    @property
+    def is_service_event(self) -> bool:
+        """A service's event topic (``/srv/_service_event``, type ``pkg/srv/X_Event``), as rosbag2 tells them."""
+        return "/srv/" in self.type and self.type.endswith("_Event") and self.name.endswith("/_service_event")
+
+    @property
+    def service_name(self) -> str:
+        return self.name.removesuffix("/_service_event")
+
+    @property
+    def service_type(self) -> str:
+        return self.type.removesuffix("_Event")
+
 
 @dataclass
 class BagInfo:
