@@ -48,7 +48,7 @@ def reference(conditions, seed, reps, processes, block=10):
     tasks.sort(key=lambda t: -len(t[0].checkpoints) * max(t[0].checkpoints))
     parts = {}
     ctx = mp.get_context("fork")
-    with ctx.Pool(processes) as pool, tqdm(total=len(tasks), desc="reference", leave=False) as bar:
+    with ctx.Pool(processes) as pool, tqdm(total=len(tasks), desc="reference", leave=False, disable=None) as bar:
         for cond, res in pool.imap_unordered(_reference_task, tasks):
             parts.setdefault(cond, []).append(res)
             bar.update()

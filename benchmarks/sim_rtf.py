@@ -83,7 +83,7 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
             next_animation = 0.0
             frames = chunks = 0
             wall0 = time.perf_counter()
-            for _ in tqdm(range(steps), desc=name, unit="step", leave=False, mininterval=0.5):
+            for _ in tqdm(range(steps), desc=name, unit="step", leave=False, mininterval=0.5, disable=None):
                 if moving and sim.clock.now >= next_animation:
                     _animate(sim, sim.clock.now, nod)
                     next_animation += 0.5

@@ -23,14 +23,16 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped
 from playmates_msgs.msg import AudioChunk, GroundTruthObjects, GroundTruthOutcome
-from playmates_ros.qos import AUDIO, SENSOR, latched, reliable
+from playmates_ros.qos import AUDIO, CAMERA_INFO, SENSOR, latched, reliable
+from playmates_ros.tf import camera_info_message
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
+from playmates.frames import camera_info, frame_id
 from playmates_sim import SimError
 from playmates_sim import ground_truth as gt
 from playmates_sim.clock import RateMeter
@@ -62,6 +64,9 @@ class SimBridgeNode(Node):
         # With a render worker, the worker process publishes the images (playmates_sim.render_worker).
         self.image_pubs = {} if sim.render_worker is not None else {
             r: self.create_publisher(Image, f"/{r}/camera/image_raw", SENSOR) for r in sim.cameras}
+        self.info_pubs = {} if sim.render_worker is not None else {
+            r: self.create_publisher(CameraInfo, f"/{r}/camera/camera_info", CAMERA_INFO) for r in sim.cameras}
+        self._calibrations: dict = {}
         self.audio_pubs = {r: self.create_publisher(AudioChunk, f"/{r}/audio", AUDIO) for r in sim.microphones}
         self.objects_pub = self.create_publisher(GroundTruthObjects, gt.OBJECTS_TOPIC, LATCHED)
         self.outcomes_pub = self.create_publisher(GroundTruthOutcome, gt.OUTCOMES_TOPIC, OUTCOMES_QOS)
@@ -103,7 +108,7 @@ class SimBridgeNode(Node):
         for robot, frame in out.frames:
             msg = Image()
             gt.stamp(msg.header.stamp, frame.stamp_ns)
-            msg.header.frame_id = f"{robot}_camera"
+            msg.header.frame_id = frame_id(robot, "camera_optical_frame")
             h, w = frame.image.shape[:2]
             msg.height, msg.width = h, w
             msg.encoding = "bgr8"
@@ -111,6 +116,10 @@ class SimBridgeNode(Node):
             msg.step = w * 3
             msg.data = array.array("B", frame.image.tobytes())
             self.image_pubs[robot].publish(msg)
+            if (robot, w, h) not in self._calibrations:
+                self._calibrations[(robot, w, h)] = camera_info(self.sim.cameras[robot].model, w, h)
+            self.info_pubs[robot].publish(camera_info_message(self._calibrations[(robot, w, h)], msg.header.stamp,
+                                                              msg.header.frame_id))
         for robot, chunk in out.chunks:
             msg = AudioChunk()
             gt.stamp(msg.header.stamp, chunk.stamp_ns)

@@ -44,15 +44,17 @@ def _serve(specs: list[CameraSpec], objects: tuple[WorldObject, ...], requests: 
 
     import rclpy
     from rclpy.qos import qos_profile_sensor_data
-    from sensor_msgs.msg import Image
+    from sensor_msgs.msg import CameraInfo, Image
 
+    from playmates.frames import camera_info, frame_id
     from playmates.perception.camera import load_camera
+    from playmates_ros.tf import camera_info_message
     from playmates_sim.ground_truth import stamp
     from playmates_sim.render import Lighting
 
     rclpy.init(args=[])
     node = rclpy.create_node("sim_camera")
-    cameras, pubs = {}, {}
+    cameras, pubs, info_pubs, calibrations = {}, {}, {}, {}
     for spec in specs:
         model = load_camera()
         if spec.width and spec.height:
@@ -60,6 +62,9 @@ def _serve(specs: list[CameraSpec], objects: tuple[WorldObject, ...], requests: 
         cameras[spec.robot] = VirtualCamera(spec.robot, model, spec.lighting, spec.gradient, spec.noise,
                                             spec.fps or None, seed=spec.seed)
         pubs[spec.robot] = node.create_publisher(Image, f"/{spec.robot}/camera/image_raw", qos_profile_sensor_data)
+        info_pubs[spec.robot] = node.create_publisher(CameraInfo, f"/{spec.robot}/camera/camera_info",
+                                                      qos_profile_sensor_data)
+        calibrations[spec.robot] = camera_info(model, model.width, model.height)
     ready.set()
     try:
         while True:
@@ -75,11 +80,13 @@ def _serve(specs: list[CameraSpec], objects: tuple[WorldObject, ...], requests: 
                 frame = cameras[request.robot].execute(request, objects)
                 msg = Image()
                 stamp(msg.header.stamp, frame.stamp_ns)
-                msg.header.frame_id = f"{request.robot}_camera"
+                msg.header.frame_id = frame_id(request.robot, "camera_optical_frame")
                 h, w = frame.image.shape[:2]
                 msg.height, msg.width, msg.encoding, msg.is_bigendian, msg.step = h, w, "bgr8", 0, w * 3
                 msg.data = array.array("B", frame.image.tobytes())
                 pubs[request.robot].publish(msg)
+                info_pubs[request.robot].publish(
+                    camera_info_message(calibrations[request.robot], msg.header.stamp, msg.header.frame_id))
             finally:
                 with done.get_lock():
                     done[list(cameras).index(request.robot)] += 1

@@ -7,7 +7,9 @@ interactions. Here:
   fits tens of thousands of 28-sample sets, where SVC's input validation costs ~10x the solver,
   so :func:`fit_model` calls the same LibSVM entry point SVC calls (``sklearn.svm._libsvm.fit``)
   with SVC's own arguments. ``engine="sklearn"`` goes through ``SVC`` instead; the tests and the
-  benchmark check that both give bit-identical coefficients and predictions.
+  benchmark check that both give bit-identical coefficients and predictions. ``_libsvm`` is
+  private: where it is missing or its call no longer fits (another scikit-learn), the fit falls
+  back to ``SVC`` with one :class:`LibsvmFallbackWarning` per process, and stays there.
 - ``naive-bayes``: Bernoulli naive Bayes with Laplace smoothing (scikit-learn's
   ``BernoulliNB(alpha=1)``) on the same one-hot input: class-conditional probabilities of every
   input variable, as WEKA's NaiveBayes estimates them for nominal attributes. It is a linear
@@ -25,6 +27,7 @@ not weight).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
@@ -32,7 +35,7 @@ import numpy as np
 
 from playmates.domain import ActionSpec, Domain, DomainError, Interaction, ObjectSpec
 
-__all__ = ["CLASSIFIERS", "Model", "Learner", "fit_model", "class_weights"]
+__all__ = ["CLASSIFIERS", "LibsvmFallbackWarning", "Model", "Learner", "fit_model", "class_weights"]
 
 CLASSIFIERS: tuple[str, ...] = ("svm", "naive-bayes", "tree")
 LABELS = {"svm": "SVM", "naive-bayes": "Naive Bayes", "tree": "Decision tree"}
@@ -108,6 +111,34 @@ def _fit_svm_libsvm(x: np.ndarray, y: np.ndarray, weights: np.ndarray) -> tuple[
     return (-dual) @ sv, float(-intercept[0])
 
 
+class LibsvmFallbackWarning(RuntimeWarning):
+    """scikit-learn's private LibSVM entry point is missing or changed; SVC is used instead."""
+
+
+#: Set when the private entry point failed once: every later fit goes through SVC directly.
+_LIBSVM_BROKEN: str | None = None
+
+
+def _fit_svm_fast(x: np.ndarray, y: np.ndarray, class_weight: str | None) -> tuple[np.ndarray, float]:
+    """The private LibSVM call, or SVC when it is missing or no longer fits (one warning)."""
+    global _LIBSVM_BROKEN
+    if _LIBSVM_BROKEN is None:
+        try:
+            w, b = _fit_svm_libsvm(x, y, class_weights(y, class_weight))
+            if np.shape(w) != (1, x.shape[1]) or not np.all(np.isfinite(w)) or not np.isfinite(b):
+                raise ValueError(f"it returned coefficients of shape {np.shape(w)}, not (1, {x.shape[1]})")
+            return w, b
+        except (ImportError, AttributeError, TypeError, ValueError, IndexError) as exc:
+            import sklearn
+
+            _LIBSVM_BROKEN = f"{type(exc).__name__}: {exc}"
+            warnings.warn(
+                f"scikit-learn {sklearn.__version__}'s private sklearn.svm._libsvm.fit is missing or changed "
+                f"({_LIBSVM_BROKEN}); fitting with sklearn.svm.SVC instead (same model, ~20x slower per fit)",
+                LibsvmFallbackWarning, stacklevel=3)
+    return _fit_svm_sklearn(x, y, class_weight)
+
+
 def _fit_svm_sklearn(x: np.ndarray, y: np.ndarray, class_weight: str | None
                      ) -> tuple[np.ndarray, float]:
     from sklearn.svm import SVC
@@ -173,7 +204,7 @@ def fit_model(x: np.ndarray, y: np.ndarray, classifier: str = "svm",
         if engine == "sklearn":
             w, b = _fit_svm_sklearn(x, yf, class_weight)
         else:
-            w, b = _fit_svm_libsvm(x, yf, class_weights(yf, class_weight))
+            w, b = _fit_svm_fast(x, yf, class_weight)
         return Model("linear", threshold, w=np.ascontiguousarray(w[0]), b=b, examples=n,
                      positives=pos, classifier=classifier)
     if classifier == "naive-bayes":

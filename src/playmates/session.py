@@ -109,12 +109,15 @@ class SessionResult:
 Event = Callable[[str, dict[str, Any]], None]
 
 
-#: What a recorded session keeps (no images or audio: a bag of them grows by ~5 MB/s).
+#: What a recorded session keeps per robot (no images or audio: a bag of them grows by ~5 MB/s;
+#: the camera's calibration is kept, so a viewer can still draw its frustum).
 RECORD_TOPICS = (
     "interactions", "interactions/ack", "partner/observation", "behaviour/state", "saliencies",
     "learner/model", "learner/predictions", "learner/decision", "sound_events", "blobs",
-    "arm/action", "arm/status", "cmd_vel", "odom", "joint_states",
+    "arm/action", "arm/status", "cmd_vel", "odom", "joint_states", "camera/camera_info",
 )
+#: And for the whole graph: both robots' frames (docs/frames.md) and the world's ground truth.
+RECORD_GLOBAL_TOPICS = ("/tf", "/tf_static", "/turn", "/sim/ground_truth/objects", "/sim/ground_truth/outcomes")
 
 
 def action_text(record: dict[str, Any]) -> str:
@@ -244,7 +247,7 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
         if config.record:
             topics = [f"/{robot}/{topic}" for robot in (config.learner, config.partner)
                       for topic in RECORD_TOPICS]
-            topics += ["/turn", "/sim/ground_truth/objects", "/sim/ground_truth/outcomes"]
+            topics += list(RECORD_GLOBAL_TOPICS)
             recorder = subprocess.Popen(
                 [sys.executable, "-m", "playmates.cli", "bag", "record", "-o", config.record, *topics],
                 stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)

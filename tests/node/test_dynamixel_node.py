@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
 from playmates.tools.interfaces import get_message
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates_sim.servos import VirtualBus
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+TF_STATIC = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 ArmAction = get_message("playmates_msgs/msg/ArmAction")
 Twist = get_message("geometry_msgs/msg/Twist")
 
@@ -61,7 +64,29 @@ def test_node_drives_arm_and_wheels_and_reports_joints_odometry_and_diagnostics(
         wait_until(lambda: servos.wheel_speeds()["left_wheel"] == 0.0, timeout=5, what="the cmd_vel timeout")
         odom.spin_for(0.3)
         assert odom.messages[-1].pose.pose.position.x > 0.04  # ~1 s at 0.08 m/s, dead reckoning
-        assert odom.messages[-1].header.frame_id == "odom"
+        last = odom.messages[-1]
+        assert (last.header.frame_id, last.child_frame_id) == ("jimmy/odom", "jimmy/base_link")
+
+        # The frames (REP 105, per robot): odom -> base_link as the odometry says, the neck at its
+        # joint angle on /tf; the camera on the neck, latched on /tf_static for a late joiner.
+        with TopicListener("/tf", "tf2_msgs/msg/TFMessage", QoSProfile(depth=100)) as tf, \
+             TopicListener("/tf_static", "tf2_msgs/msg/TFMessage", TF_STATIC) as tf_static:
+            (static,) = tf_static.wait_for(1, timeout=10)
+            tf.wait_for(3, timeout=10)
+            odom.spin_for(0.2)
+            joints.spin_for(0.2)
+        links = {(t.header.frame_id, t.child_frame_id): t for t in static.transforms}
+        assert set(links) == {("jimmy/neck_link", "jimmy/camera_link"), ("jimmy/camera_link", "jimmy/camera_optical_frame")}
+        assert links["jimmy/neck_link", "jimmy/camera_link"].transform.translation.x == pytest.approx(0.035)
+        dynamic = {(t.header.frame_id, t.child_frame_id): t for t in tf.messages[-1].transforms}
+        assert set(dynamic) == {("jimmy/odom", "jimmy/base_link"), ("jimmy/base_link", "jimmy/torso_link"),
+                                ("jimmy/torso_link", "jimmy/neck_link")}
+        assert dynamic["jimmy/odom", "jimmy/base_link"].transform.translation.x == pytest.approx(
+            odom.messages[-1].pose.pose.position.x, abs=0.01)
+        neck = dynamic["jimmy/torso_link", "jimmy/neck_link"].transform
+        tilt = joints.messages[-1].position[list(joints.messages[-1].name).index("neck_tilt")]
+        assert 2 * math.asin(neck.rotation.y) == pytest.approx(tilt, abs=0.02)
+        assert (neck.translation.x, neck.translation.z) == pytest.approx((0.02, 0.30))
 
         servos.unplug(5)  # left_elbow goes quiet; the rest keeps working
         actions.publish(ArmAction(id=42, primitive="neck", angle=0.2))

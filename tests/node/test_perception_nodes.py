@@ -124,7 +124,8 @@ def test_camera_node_plays_a_device_and_reopens_it_when_it_goes_away(tmp_path):
     os.link(video, spare)
     with start_node("camera", "-r", "__ns:=/jimmy", "-p", f"device:={video}", "-p", "fps:=30.0",
                     "-p", "width:=320", "-p", "height:=240", "-p", "reopen_min:=0.2", "-p", "reopen_max:=0.4") as cam, \
-         TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as images:
+         TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as images, \
+         TopicListener("/jimmy/camera/camera_info", "sensor_msgs/msg/CameraInfo", qos_profile_sensor_data) as infos:
         cam.wait_for_line("open: 320x240", timeout=40)
         images.wait_for_publishers(1)
         cam.wait_for_line("reopening in", timeout=15)
@@ -136,8 +137,15 @@ def test_camera_node_plays_a_device_and_reopens_it_when_it_goes_away(tmp_path):
         os.link(spare, video)
         wait_until(lambda: cam.count_lines("open: 320x240") >= 2, 15, what="the camera reopened")
         images.wait_for(before + 4, timeout=15)
+        infos.spin_for(0.3)
     msg = images.messages[-1]
-    assert (msg.width, msg.height, msg.encoding, msg.header.frame_id) == (320, 240, "bgr8", "camera")
+    assert (msg.width, msg.height, msg.encoding, msg.header.frame_id) == (320, 240, "bgr8", "jimmy/camera_optical_frame")
+    # Beside each image its calibration: hw/camera.yaml's 640x480 intrinsics halved, same stamp and frame.
+    info = {(i.header.stamp.sec, i.header.stamp.nanosec): i for i in infos.messages}[
+        (msg.header.stamp.sec, msg.header.stamp.nanosec)]
+    assert (info.width, info.height, info.header.frame_id, info.distortion_model) == (
+        320, 240, "jimmy/camera_optical_frame", "plumb_bob")
+    assert list(info.k) == pytest.approx([277.15, 0, 159.5, 0, 277.15, 119.5, 0, 0, 1])
     assert image_to_bgr(msg).shape == (240, 320, 3)
 
 

@@ -33,6 +33,40 @@ def test_fast_libsvm_path_is_bit_identical_to_sklearn_svc():
         assert np.array_equal(fast.w, slow.w) and fast.b == slow.b
 
 
+@pytest.mark.parametrize("breakage", ["missing", "changed"])
+def test_a_missing_or_changed_private_libsvm_falls_back_to_svc_with_one_warning(monkeypatch, breakage):
+    """sklearn.svm._libsvm is private: when it moves, the SVM still fits, through SVC, warned once."""
+    import sys
+    import types
+    import warnings
+
+    import sklearn.svm
+
+    import playmates.learner as learner
+
+    # What `from sklearn.svm import _libsvm` finds; SVC keeps its own reference to the real one.
+    monkeypatch.setattr(learner, "_LIBSVM_BROKEN", None)
+    if breakage == "missing":
+        monkeypatch.delattr(sklearn.svm, "_libsvm")
+        monkeypatch.setitem(sys.modules, "sklearn.svm._libsvm", None)
+    else:
+        fake = types.SimpleNamespace(set_verbosity_wrap=lambda verbosity: None,
+                                     fit=lambda x, y, *, solver_type=0: None)  # another signature
+        monkeypatch.setattr(sklearn.svm, "_libsvm", fake)
+    sets = random_sets(8, seed=5)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fitted = [fit_model(x, y, "svm") for x, y in sets]
+    fallback = [w for w in caught if issubclass(w.category, learner.LibsvmFallbackWarning)]
+    assert len(fallback) == 1, [str(w.message) for w in caught]
+    assert "sklearn.svm._libsvm.fit is missing or changed" in str(fallback[0].message)
+    assert "SVC" in str(fallback[0].message)
+    for model, (x, y) in zip(fitted, sets):
+        svc = SVC(kernel="linear", C=1.0).fit(x, y)
+        assert np.array_equal(model.predict(D.pairs_x), svc.predict(D.pairs_x))
+        assert np.allclose(model.w, (svc.dual_coef_ @ svc.support_vectors_)[0]) and np.isclose(model.b, svc.intercept_[0])
+
+
 def test_balanced_class_weight_matches_svc_and_moves_the_boundary():
     x, y = random_sets(1, rate=0.1, seed=3)[0]
     fast = fit_model(x, y, "svm", class_weight="balanced")

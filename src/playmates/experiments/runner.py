@@ -43,7 +43,7 @@ def _systematic_task(args: tuple[str, str, int]) -> tuple[tuple[str, str], dict]
 def _progress(total: int, desc: str, enabled: bool):
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="task", disable=not enabled, leave=False)
+    return tqdm(total=total, desc=desc, unit="task", disable=None if enabled else True, leave=False)
 
 
 def run(conditions: list[Condition], seed: int, reps: int, processes: int | None = None,

@@ -219,14 +219,14 @@ def _snr_curve(args: argparse.Namespace) -> int:
 
     rng = np.random.default_rng(args.seed)
     rows = []
-    for snr in tqdm(sweep, desc="SNR sweep", unit="level"):
+    for snr in tqdm(sweep, desc="SNR sweep", unit="level", disable=None):
         got = [score(run(c.audio), c.rattles, c.duration)
                for c in (synth.make_corpus(rng, settings.sample_rate, 30.0, rattles=8, snr_db=float(snr))
                          for _ in range(args.trials))]
         rows.append((float(snr), float(np.mean([g["rate"] for g in got])),
                      float(np.mean([g["false_per_minute"] for g in got]))))
     distractors = {}
-    for kind in tqdm(("speech", "whine", "clap"), desc="distractors", unit="kind"):
+    for kind in tqdm(("speech", "whine", "clap"), desc="distractors", unit="kind", disable=None):
         for level in (10.0, 20.0):
             c = synth.make_corpus(rng, settings.sample_rate, 60.0, rattles=0, distractors=[kind] * 20,
                                   distractor_snr_db=level, spacing=2.5)

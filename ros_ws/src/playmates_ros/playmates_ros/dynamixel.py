@@ -2,11 +2,17 @@
 
 Subscribes arm/action (playmates_msgs/ArmAction) and cmd_vel (geometry_msgs/Twist); publishes
 joint_states (sensor_msgs/JointState, rad), arm/status (playmates_msgs/ArmStatus), odom
-(nav_msgs/Odometry, dead reckoning from the wheels' present speeds) and /diagnostics
-(diagnostic_msgs/DiagnosticArray, one status per servo). Parameters: ``robot`` (hw/<robot>.yaml
-or a path), ``port`` (overrides the yaml's bus.port: a /dev/ttyUSB* device or the simulated
-pty), ``latency_ms`` (0: the yaml's, at least 15 on a pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``,
-``base_frame``. All servo work happens in the control timer.
+(nav_msgs/Odometry, dead reckoning from the wheels' present speeds), /diagnostics
+(diagnostic_msgs/DiagnosticArray, one status per servo) and the robot's frames
+(playmates.frames): /tf (odom -> base_link, base_link -> torso_link -> neck_link from the
+odometry and the joint angles, every control cycle) and /tf_static (neck_link -> camera_link ->
+camera_optical_frame from hw/camera.yaml, once, latched), with frame ids prefixed by the robot
+(``jimmy/odom``). Parameters: ``robot`` (hw/<robot>.yaml or a path), ``port`` (overrides the
+yaml's bus.port: a /dev/ttyUSB* device or the simulated pty), ``latency_ms`` (0: the yaml's, at
+least 15 on a pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``
+and ``base_frame`` (default ``<robot>/odom``, ``<robot>/base_link``), ``frame_prefix`` (default
+``<robot>/``), ``camera_file`` (default hw/camera.yaml), ``publish_tf``. All servo work happens
+in the control timer.
 """
 
 from __future__ import annotations
@@ -23,10 +29,14 @@ from nav_msgs.msg import Odometry
 from playmates_msgs.msg import ArmAction, ArmStatus
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from tf2_msgs.msg import TFMessage
 
 from playmates.dynamixel import DynamixelError, RobotDriver, load_robot
-from playmates_ros.qos import EVENTS, SENSOR
+from playmates.frames import RobotFrames
+from playmates.perception.camera import load_camera
+from playmates_ros.qos import EVENTS, SENSOR, TF, TF_STATIC
 from playmates_ros.spin import run
+from playmates_ros.tf import tf_message
 
 
 class DynamixelNode(Node):
@@ -39,12 +49,20 @@ class DynamixelNode(Node):
         latency_ms = float(self.declare_parameter("latency_ms", 0.0).value)
         rate = float(self.declare_parameter("rate", 20.0).value)
         diag_rate = float(self.declare_parameter("diagnostics_rate", 1.0).value)
-        self.odom_frame = self.declare_parameter("odom_frame", "odom").value
-        self.base_frame = self.declare_parameter("base_frame", "base_link").value
+        prefix_param = self.declare_parameter("frame_prefix", "").value
+        camera_file = self.declare_parameter("camera_file", "").value
+        self.publish_tf = bool(self.declare_parameter("publish_tf", True).value)
+        odom_frame = self.declare_parameter("odom_frame", "").value
+        base_frame = self.declare_parameter("base_frame", "").value
         if not 0 < rate <= 200 or not 0 < diag_rate <= rate:
             raise DynamixelError(f"rate {rate} must be in (0, 200] Hz and diagnostics_rate {diag_rate} in (0, rate]")
         port_wait = float(self.declare_parameter("port_wait", 0.0).value)
         self.robot = load_robot(robot_name)
+        prefix = prefix_param or f"{self.robot.name}/"
+        self.odom_frame = odom_frame or f"{prefix}odom"
+        self.base_frame = base_frame or f"{prefix}base_link"
+        torso = str(self.robot.actions.get("torso", {}).get("joint", "torso_yaw"))
+        self.frames = RobotFrames(prefix.rstrip("/"), load_camera(camera_file or None), torso)
         if port and port_wait > 0 and not os.path.exists(port):
             # A USB adapter still enumerating, or the simulated hardware not up yet: wait for the
             # device rather than die and be respawned.
@@ -62,6 +80,10 @@ class DynamixelNode(Node):
         self.joints_pub = self.create_publisher(JointState, "joint_states", SENSOR)
         self.odom_pub = self.create_publisher(Odometry, "odom", SENSOR)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.tf_pub = self.create_publisher(TFMessage, "/tf", TF) if self.publish_tf else None
+        if self.publish_tf:
+            self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", TF_STATIC)
+            self.tf_static_pub.publish(tf_message(self.frames.static(), self.get_clock().now().to_msg()))
         self.create_subscription(ArmAction, "arm/action", self.on_action, EVENTS)
         self.create_subscription(Twist, "cmd_vel", self.on_cmd_vel, EVENTS)
         self.create_timer(1.0 / rate, self.on_tick)
@@ -118,6 +140,10 @@ class DynamixelNode(Node):
         od.twist.twist.linear.x = odo.linear
         od.twist.twist.angular.z = odo.angular
         self.odom_pub.publish(od)
+        if self.tf_pub is not None:
+            odom = self.frames.odometry(odo.x, odo.y, odo.yaw)
+            odom = type(odom)(self.odom_frame, self.base_frame, odom.translation, odom.rotation)
+            self.tf_pub.publish(tf_message([odom, *self.frames.joints(dict(zip(names, positions)))], stamp))
 
     def on_diagnostics(self) -> None:
         array = DiagnosticArray()

@@ -31,3 +31,8 @@ EVENTS = reliable(10)              # sound_events, arm/action, arm/status, cmd_v
 RECORDS = latched(100)             # interactions, interactions/ack, partner/observation
 MODEL = latched(1)                 # learner/model, predictions, decision; saliencies
 STATE = latched(10)                # behaviour/state, /turn
+#: /tf and /tf_static as tf2_ros' broadcasters offer them (DynamicBroadcasterQoS, StaticBroadcasterQoS):
+#: a late /tf_static subscriber (RViz, Foxglove, a recorder) still gets every fixed transform.
+TF = reliable(100)
+TF_STATIC = latched(1)
+CAMERA_INFO = SENSOR               # camera/camera_info, beside camera/image_raw with its stamp
