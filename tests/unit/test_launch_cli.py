@@ -21,7 +21,7 @@ def test_dry_run_prints_every_command_line_with_options_between_assignments(caps
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("# two_robots: ") and "robots:=jenny" in lines[0] and "sim:=false" in lines[0]
     assert [line.split(" ")[0] for line in lines[1:]] == ["[jenny/camera]", "[jenny/blob_detector]"]
-    assert lines[2].endswith("-r image:=camera/image_raw  # required: false, respawn")
+    assert lines[2].endswith("-r blobs/debug_image:=debug/blobs  # required: false, respawn")
     assert " -m playmates_ros.blob_detector --ros-args -r __node:=blob_detector -r __ns:=/jenny " in lines[2]
 
 

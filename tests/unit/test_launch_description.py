@@ -41,9 +41,9 @@ def test_example_graph_translates_to_launch_ros_arguments():
         "namespace": "/jimmy",
         "parameters": [
             str(EXAMPLE.with_name("example_blob_detector.params.yaml")),
-            {"use_sim_time": True, "min_area": 40, "colours": ["green", "pink"]},
+            {"use_sim_time": True, "green.area_min": 60},
         ],
-        "remappings": [("image", "camera/image_raw")],
+        "remappings": [("blobs/debug_image", "debug/blobs")],
         "arguments": [],
         "respawn": True,
         "respawn_delay": 2.0,
@@ -65,7 +65,7 @@ def test_graph_arguments_become_declared_launch_arguments():
         "default_value": "jimmy jenny",
     }
     assert declared["use_sim_time"]["choices"] == ["true", "false"]
-    assert declared["min_area"] == {"name": "min_area", "description": "min_area", "default_value": "40"}
+    assert declared["green_area_min"] == {"name": "green_area_min", "description": "green_area_min", "default_value": "60"}
 
 
 def test_strings_that_launch_ros_would_retype_are_found():

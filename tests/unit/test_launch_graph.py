@@ -37,16 +37,17 @@ def test_example_graph_expands_per_robot_with_defaults():
     assert isinstance(detector, NodeSpec)
     assert detector.namespace == "/jimmy" and detector.full_name == "/jimmy/blob_detector"
     assert detector.parameters[0] == EXAMPLE.with_name("example_blob_detector.params.yaml")
-    # Substituted values are re-read as YAML, like launch_ros: "true" -> True, "40" -> 40.
-    assert detector.parameters[1] == {"use_sim_time": True, "min_area": 40, "colours": ["green", "pink"]}
-    assert detector.remappings == (("image", "camera/image_raw"),)
+    # Substituted values are re-read as YAML, like launch_ros: "true" -> True, "60" -> 60; nested
+    # mappings become dotted names.
+    assert detector.parameters[1] == {"use_sim_time": True, "green.area_min": 60}
+    assert detector.remappings == (("blobs/debug_image", "debug/blobs"),)
     assert detector.required is False and detector.respawn is True and detector.respawn_delay == 2.0
 
 
 def test_arguments_override_defaults_and_conditions_drop_entries():
-    graph = load_graph(EXAMPLE, ["robots:=jenny", "sim:=false", "min_area:=55"])
+    graph = load_graph(EXAMPLE, ["robots:=jenny", "sim:=false", "green_area_min:=55"])
     assert [e.label for e in graph.entries] == ["jenny/camera", "jenny/blob_detector"]
-    assert graph.entries[1].parameters[1]["min_area"] == 55
+    assert graph.entries[1].parameters[1]["green.area_min"] == 55
     assert graph.arguments["robots"] == "jenny"
 
 
@@ -57,8 +58,8 @@ def test_ros_args_command_line():
     ros = cmd[cmd.index("--ros-args") :]
     assert ros[:5] == ["--ros-args", "-r", "__node:=blob_detector", "-r", "__ns:=/jimmy"]
     assert ros[5:7] == ["--params-file", str(EXAMPLE.with_name("example_blob_detector.params.yaml"))]
-    assert "use_sim_time:=true" in ros and "colours:=[green, pink]" in ros
-    assert ros[-2:] == ["-r", "image:=camera/image_raw"]
+    assert "use_sim_time:=true" in ros and "green.area_min:=60" in ros
+    assert ros[-2:] == ["-r", "blobs/debug_image:=debug/blobs"]
 
 
 def test_parameter_values_keep_their_type_on_the_command_line():

@@ -1,6 +1,8 @@
 """The graph description: one YAML file per graph, read by both launchers.
 
-A graph file declares arguments and a list of entries; each entry is a ROS node (``executable:``),
+A ROS 2 launch YAML file (``launch:``, read by playmates.launch.ros2_yaml) gives the same Graph,
+so one file runs under ``ros2 launch`` and ``playmates launch``. A graph file declares arguments
+and a list of entries; each entry is a ROS node (``executable:``),
 a plain process (``command:``, e.g. the simulated hardware) or a group (``nodes:``, optionally
 repeated ``for_each`` value of a variable, e.g. once per robot). :func:`read_graph` checks the
 structure (unknown keys, wrong types) without evaluating anything; :func:`load_graph` applies
@@ -27,6 +29,8 @@ from playmates.launch.substitution import Substituter
 DEFAULT_PACKAGE = "playmates_ros"
 #: Where named graphs live, relative to a search root (the repository or the package share).
 GRAPH_DIRS = ("ros_ws/src/playmates_ros/graphs", "graphs")
+#: Where named ROS 2 launch YAML files live (``NAME.launch.yaml``); a graph of the same name wins.
+LAUNCH_DIRS = ("ros_ws/src/playmates_ros/launch", "launch")
 
 TOP_KEYS = {
     "name": "a short name for the graph",
@@ -224,8 +228,17 @@ def _is_scalar(value: Any) -> bool:
 
 
 def read_graph(path: str | os.PathLike[str]) -> GraphDescription:
-    """Read and check a graph file's structure; raise LaunchError naming the first problem."""
+    """Read and check a graph file's structure; raise LaunchError naming the first problem.
+
+    For a ROS 2 launch YAML file only the arguments are read (its actions are evaluated by
+    :func:`load_graph`, as launch evaluates them).
+    """
     path = Path(path)
+    from playmates.launch.ros2_yaml import is_launch_file, launch_arguments
+
+    if is_launch_file(path):
+        name = path.name.removesuffix(".yaml").removesuffix(".yml").removesuffix(".launch")
+        return GraphDescription(path, name, "", launch_arguments(path), [])
     data = _load_yaml(path, "graph file")
     if not isinstance(data, dict):
         raise LaunchError(f"{path}: a graph file is a mapping with 'arguments:' and 'nodes:', not {type(data).__name__}")
@@ -388,12 +401,19 @@ def find_graph(name_or_path: str, roots: Sequence[Path] | None = None) -> Path:
     stem = path.name if path.suffix in (".yaml", ".yml") else f"{path.name}.yaml"
     candidates: list[Path] = []
     if len(path.parts) == 1:
-        for root in roots:
-            for folder in GRAPH_DIRS:
-                candidate = root / folder / (stem if path.suffix else f"{path.name}.yaml")
-                candidates.append(candidate)
-                if candidate.is_file():
-                    return candidate
+        if path.name.endswith((".launch.yaml", ".launch.yml")):
+            names = [(LAUNCH_DIRS, path.name)]
+        else:
+            names = [(GRAPH_DIRS, stem if path.suffix else f"{path.name}.yaml")]
+        if not path.suffix:
+            names.append((LAUNCH_DIRS, f"{path.name}.launch.yaml"))
+        for folders, file in names:
+            for root in roots:
+                for folder in folders:
+                    candidate = root / folder / file
+                    candidates.append(candidate)
+                    if candidate.is_file():
+                        return candidate
     available = sorted({p.stem for c in candidates if c.parent.is_dir() for p in c.parent.glob("*.yaml")})
     raise LaunchError(
         f"graph {name_or_path!r} not found (no such file"
@@ -690,6 +710,20 @@ def format_parameter_value(value: Any) -> str:
     return text.strip()
 
 
+def check_unique(entries: Sequence[Entry]) -> None:
+    """LaunchError when two entries have one full name or output label."""
+    seen: dict[str, str] = {}
+    for entry in entries:
+        key = entry.full_name if isinstance(entry, NodeSpec) else entry.name
+        if entry.label in seen or key in seen:
+            raise LaunchError(
+                f"{entry.where}: {key!r} is also {seen.get(entry.label) or seen.get(key)}; "
+                "give each node a unique name or namespace"
+            )
+        seen[entry.label] = entry.where
+        seen[key] = entry.where
+
+
 def load_graph(
     path: str | os.PathLike[str],
     arguments: Mapping[str, str] | Sequence[str] = (),
@@ -704,23 +738,20 @@ def load_graph(
     ``strict`` refuses arguments the graph does not declare (``ros2 launch`` passes its own, so
     the launch file turns it off).
     """
-    desc = read_graph(path)
     given = parse_assignments(arguments) if not isinstance(arguments, Mapping) else dict(arguments)
+    from playmates.launch.ros2_yaml import is_launch_file, load_launch
+
+    if is_launch_file(path):
+        path = Path(path)
+        root_paths = tuple(Path(r) for r in roots) if roots is not None else default_roots(path, share)
+        return load_launch(path, given, roots=root_paths, share=share, strict=strict, environ=environ)
+    desc = read_graph(path)
     root_paths = tuple(Path(r) for r in roots) if roots is not None else default_roots(desc.path, share)
     resolver = _Resolver(desc, root_paths, environ)
     values = resolver.arguments(given, strict)
     sub = Substituter(values, resolver.resolve_path, environ)
     entries = resolver.entries(desc.entries, sub, f"{desc.path}: nodes", "/")
-    seen: dict[str, str] = {}
-    for entry in entries:
-        key = entry.full_name if isinstance(entry, NodeSpec) else entry.name
-        if entry.label in seen or key in seen:
-            raise LaunchError(
-                f"{entry.where}: {key!r} is also {seen.get(entry.label) or seen.get(key)}; "
-                "give each node a unique name or namespace"
-            )
-        seen[entry.label] = entry.where
-        seen[key] = entry.where
+    check_unique(entries)
     if not entries:
         raise LaunchError(f"{desc.path}: no entry is left after the 'if:'/'unless:' conditions and arguments {values}")
     return Graph(desc.path, desc.name, desc.description, values, tuple(entries), root_paths)

@@ -23,7 +23,7 @@ nodes:
     nodes:
       - executable: camera
         parameters:
-          - {device: "${camera}", frame_id: "${robot}_camera"}
+          - {device: "${camera}"}
       - executable: microphone
         parameters:
           - {device: "${audio_device}"}

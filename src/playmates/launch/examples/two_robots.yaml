@@ -13,7 +13,7 @@ arguments:
   sim:
     default: true
     description: start the simulated hardware too
-  min_area: 40
+  green_area_min: 60
 nodes:
   - name: sim
     command: "playmates sim --robots ${robots}"   # a string is split into words after substitution
@@ -23,13 +23,13 @@ nodes:
     nodes:
       - executable: camera
         parameters:
-          - {use_sim_time: "${use_sim_time}", frame_id: "${robot}_camera"}
+          - {use_sim_time: "${use_sim_time}", frame_id: "${robot}/camera_optical_frame"}
       - executable: blob_detector
         parameters:
           - example_blob_detector.params.yaml
-          - {use_sim_time: "${use_sim_time}", min_area: "${min_area}", colours: [green, pink]}
+          - {use_sim_time: "${use_sim_time}", green: {area_min: "${green_area_min}"}}
         remappings:
-          image: camera/image_raw
+          blobs/debug_image: debug/blobs
         required: false
         respawn: true
         respawn_delay: 2.0
