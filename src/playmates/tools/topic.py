@@ -107,7 +107,11 @@ def _filter(expr: str | None, flag: str = "--filter") -> Callable[[Any], bool] |
         raise ToolError(f"{flag} {expr!r} is not a Python expression: {exc.msg}; e.g. \"m.data == 'hello'\"") from None
 
     def passes(m: Any) -> bool:
-        return bool(eval(code, {}, {"m": m}))  # noqa: S307 - the user's own expression, as in ros2
+        try:
+            return bool(eval(code, {}, {"m": m}))  # noqa: S307 - the user's own expression, as in ros2
+        except Exception as exc:  # noqa: BLE001 - whatever the expression raises, say which and stop
+            raise ToolError(f"{flag} {expr!r} failed on a message ({type(exc).__name__}: {exc}); m is the "
+                            f"{'field' if not hasattr(m, '__slots__') else 'message'} {m!r:.80}") from None
 
     return passes
 
@@ -281,7 +285,7 @@ def _topic_echo(args: argparse.Namespace) -> int:
                     print("---Got new message, message info:---")
                     print(info)
                     print("---Message data:---")
-                print(sub, end="\n---\n", flush=True)
+                print(f"{sub}\n---", flush=True)
                 return
             if args.csv:
                 line = message_to_csv(sub, truncate_length=truncate, no_arr=args.no_arr, no_str=args.no_str)
@@ -290,9 +294,10 @@ def _topic_echo(args: argparse.Namespace) -> int:
                 print(line, flush=True)
                 return
             if args.include_message_info:
-                print(yaml.dump(info), end="---\n")
+                print(yaml.dump(info) + "---")
+            # One write per message (ros2 prints it with end='---'): a reader never sees half of one.
             print(message_to_yaml(sub, truncate_length=truncate, no_arr=args.no_arr, no_str=args.no_str,
-                                  flow_style=args.flow_style), end="---\n", flush=True)
+                                  flow_style=args.flow_style) + "---", flush=True)
 
         callbacks = None
         if not args.no_lost_messages:
