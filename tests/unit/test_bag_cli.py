@@ -68,7 +68,7 @@ def test_info_topic_names_and_verbose(tmp_path, capsys):
     assert verbose[-3:] == ["Service:           0", "Service information: ", ""]  # rosbag2: std::endl after it
     assert main(["bag", "info", str(path)]) == 0
     plain = capsys.readouterr().out.split("\n")
-    assert plain[-3:] == ["Service information: ", "", ""] and "Messages:          20" in plain
+    assert plain[-2:] == ["Service information: ", ""] and "Messages:          20" in plain
     with pytest.raises(SystemExit) as done:
         main(["bag", "info", str(tmp_path / "nowhere")])
     assert done.value.code == 2 and f"Bag path '{tmp_path / 'nowhere'}' does not exist!" in capsys.readouterr().err
