@@ -115,3 +115,39 @@ def test_replaying_the_bag_into_a_fresh_learner_reproduces_the_model(session):
     assert outcome.interactions == BUDGET
     assert len(outcome.recorded) == 72
     assert outcome.identical, outcome.summary()
+
+
+def test_the_recorded_bag_places_both_robots_with_consistent_frames(session):
+    """/tf, /tf_static and CameraInfo in the session bag (session.RECORD_TOPICS), read with rosbags:
+    per robot one tree odom -> base_link -> torso_link -> neck_link -> camera_link ->
+    camera_optical_frame, and each CameraInfo in the tree's optical frame (docs/frames.md)."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    _result, _killed, bag = session
+    parents: dict[str, str] = {}
+    infos: dict[str, list] = {}
+    odom_moves: dict[str, set] = {}
+    with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        assert topics["/tf"] == topics["/tf_static"] == "tf2_msgs/msg/TFMessage"
+        assert topics["/jimmy/camera/camera_info"] == topics["/jenny/camera/camera_info"] == "sensor_msgs/msg/CameraInfo"
+        for conn, _stamp, raw in reader.messages():
+            if conn.topic in ("/tf", "/tf_static"):
+                for t in reader.deserialize(raw, conn.msgtype).transforms:
+                    previous = parents.setdefault(t.child_frame_id, t.header.frame_id)
+                    assert previous == t.header.frame_id, f"{t.child_frame_id} has two parents"
+                    if t.child_frame_id.endswith("/base_link"):
+                        odom_moves.setdefault(t.child_frame_id, set()).add(round(t.transform.translation.x, 3))
+            elif conn.topic.endswith("/camera_info"):
+                infos.setdefault(conn.topic.split("/")[1], []).append(reader.deserialize(raw, conn.msgtype))
+    for robot in ("jimmy", "jenny"):
+        chain, frame = [], f"{robot}/camera_optical_frame"
+        while frame in parents:
+            chain.append(frame)
+            frame = parents[frame]
+        assert [frame, *reversed(chain)] == [f"{robot}/{f}" for f in ("odom", "base_link", "torso_link", "neck_link",
+                                                                          "camera_link", "camera_optical_frame")]
+        assert len(odom_moves[f"{robot}/base_link"]) > 1, "the odometry never moved the robot in /tf"
+        assert infos[robot] and {(i.header.frame_id, i.width, i.height) for i in infos[robot]} == {
+            (f"{robot}/camera_optical_frame", 320, 240)}
