@@ -6,6 +6,8 @@ each prefixed with the robot's name so that two robots share one /tf: ``jimmy/od
 ``jimmy/base_link``. The chain is the one the perception model and the renderer use
 (playmates.perception.camera, playmates_sim.render)::
 
+    map -> odom                  the robot's home pose on the playground (hw/playground.yaml),
+                                 where its odometry starts: both robots in one tree
     odom -> base_link            dead-reckoned pose on the floor (the dynamixel node's odometry)
     base_link -> torso_link      rotation about z by the torso joint (torso_yaw), at the base origin
     torso_link -> neck_link      the neck tilt axis (hw/camera.yaml mounting.neck_axis), rotated
@@ -13,8 +15,10 @@ each prefixed with the robot's name so that two robots share one /tf: ``jimmy/od
     neck_link -> camera_link     the optical centre on the neck (mounting.camera_offset), fixed
     camera_link -> camera_optical_frame   the fixed optical rotation (rpy -pi/2, 0, -pi/2)
 
-The first three change with the robot and go on /tf, the last two are fixed and go on
-/tf_static. :func:`camera_info` is sensor_msgs/CameraInfo's content for the camera model at the
+``map`` (REP 105's world-fixed frame, the playground) is shared by both robots. The map -> odom
+transform is the home pose, fixed: the behaviour's re-localisation from the objects' known places
+(playmates.behaviour) is not published. odom -> base_link and the two joint transforms change with
+the robot and go on /tf; map -> odom and the camera's two are fixed and go on /tf_static. :func:`camera_info` is sensor_msgs/CameraInfo's content for the camera model at the
 published resolution. Nothing here imports ROS; the nodes turn these into messages.
 """
 
@@ -29,6 +33,7 @@ from playmates.perception.camera import CameraModel
 __all__ = [
     "CameraCalibration",
     "FRAMES",
+    "MAP",
     "RobotFrames",
     "Transform",
     "camera_info",
@@ -38,6 +43,8 @@ __all__ = [
 
 #: The frames of one robot, root first.
 FRAMES = ("odom", "base_link", "torso_link", "neck_link", "camera_link", "camera_optical_frame")
+#: The frame both robots share: the playground (REP 105's map).
+MAP = "map"
 #: camera_link (x forward, y left, z up) -> optical (x right, y down, z forward): rpy (-pi/2, 0, -pi/2).
 OPTICAL_ROTATION = (-0.5, 0.5, -0.5, 0.5)
 
@@ -100,6 +107,10 @@ class RobotFrames:
             Transform(self.name("torso_link"), self.name("neck_link"), (self.camera.neck_x, 0.0, self.camera.neck_z),
                       quaternion_about("y", tilt)),
         ]
+
+    def home(self, x: float, y: float, yaw: float) -> Transform:
+        """map -> odom: where the odometry starts, the home pose on the playground."""
+        return Transform(MAP, self.name("odom"), (x, y, 0.0), quaternion_about("z", yaw))
 
     def odometry(self, x: float, y: float, yaw: float) -> Transform:
         """odom -> base_link for a pose on the floor."""

@@ -119,7 +119,7 @@ def test_replaying_the_bag_into_a_fresh_learner_reproduces_the_model(session):
 
 def test_the_recorded_bag_places_both_robots_with_consistent_frames(session):
     """/tf, /tf_static and CameraInfo in the session bag (session.RECORD_TOPICS), read with rosbags:
-    per robot one tree odom -> base_link -> torso_link -> neck_link -> camera_link ->
+    one tree, map -> per robot odom -> base_link -> torso_link -> neck_link -> camera_link ->
     camera_optical_frame, and each CameraInfo in the tree's optical frame (docs/frames.md)."""
     from rosbags.highlevel import AnyReader
     from rosbags.typesys import Stores, get_typestore
@@ -146,8 +146,8 @@ def test_the_recorded_bag_places_both_robots_with_consistent_frames(session):
         while frame in parents:
             chain.append(frame)
             frame = parents[frame]
-        assert [frame, *reversed(chain)] == [f"{robot}/{f}" for f in ("odom", "base_link", "torso_link", "neck_link",
-                                                                          "camera_link", "camera_optical_frame")]
+        assert [frame, *reversed(chain)] == ["map", *(f"{robot}/{f}" for f in (
+            "odom", "base_link", "torso_link", "neck_link", "camera_link", "camera_optical_frame"))]
         assert len(odom_moves[f"{robot}/base_link"]) > 1, "the odometry never moved the robot in /tf"
         assert infos[robot] and {(i.header.frame_id, i.width, i.height) for i in infos[robot]} == {
             (f"{robot}/camera_optical_frame", 320, 240)}

@@ -76,7 +76,8 @@ def test_node_drives_arm_and_wheels_and_reports_joints_odometry_and_diagnostics(
             odom.spin_for(0.2)
             joints.spin_for(0.2)
         links = {(t.header.frame_id, t.child_frame_id): t for t in static.transforms}
-        assert set(links) == {("jimmy/neck_link", "jimmy/camera_link"), ("jimmy/camera_link", "jimmy/camera_optical_frame")}
+        assert set(links) == {("jimmy/neck_link", "jimmy/camera_link"), ("jimmy/camera_link", "jimmy/camera_optical_frame"),
+                              ("map", "jimmy/odom")}  # the home pose of hw/playground.yaml: the origin for Jimmy
         assert links["jimmy/neck_link", "jimmy/camera_link"].transform.translation.x == pytest.approx(0.035)
         dynamic = {(t.header.frame_id, t.child_frame_id): t for t in tf.messages[-1].transforms}
         assert set(dynamic) == {("jimmy/odom", "jimmy/base_link"), ("jimmy/base_link", "jimmy/torso_link"),

@@ -65,6 +65,10 @@ def test_frame_names_follow_rep_105_and_are_per_robot():
     names = {t.parent for t in tree} | {t.child for t in tree}
     assert names == {f"jenny/{f}" for f in FRAMES}
     assert frame_id("", "base_link") == "base_link"
+    home = frames.home(1.6, 0.0, math.pi)
+    assert (home.parent, home.child) == ("map", "jenny/odom")
+    in_map = chain([home, *tree], "map", "jenny/base_link")
+    assert np.allclose(in_map[:3, 3], [1.6 - 1.0, 0.5, 0.0])  # facing -x from x=1.6: 1 m ahead is x=0.6
     odom = chain(tree, "jenny/odom", "jenny/base_link")
     assert np.allclose(odom[:3, 3], [1.0, -0.5, 0.0]) and math.isclose(math.atan2(odom[1, 0], odom[0, 0]), 0.3)
     # A missing neck joint is at the model's default tilt, as the blob detector assumes.
@@ -93,3 +97,22 @@ def test_tf2_msgs_is_the_standard_type():
     found = next(p for p in jsons if p.is_file())
     ours = json.loads(found.read_text())["type_hashes"][0]["hash_string"]
     assert ours == get_typestore(Stores.ROS2_JAZZY).hash_rihs01("tf2_msgs/msg/TFMessage")
+
+
+def test_the_foxglove_layout_shows_what_a_session_bag_holds():
+    from playmates.session import RECORD_GLOBAL_TOPICS, RECORD_TOPICS
+
+    layout = json.loads((Path(__file__).resolve().parents[2] / "docs" / "foxglove" / "playmates.layout.json").read_text())
+    recorded = set(RECORD_GLOBAL_TOPICS) | {f"/{r}/{t}" for r in ("jimmy", "jenny") for t in RECORD_TOPICS}
+    panels = layout["configById"]
+    three_d = panels["3D!playmates"]
+    assert three_d["followTf"] == "map"
+    assert set(three_d["topics"]) <= recorded
+    shown = {p["topicPath"] for k, p in panels.items() if k.startswith("RawMessages")}
+    shown |= {path["value"].split(".")[0] for k, p in panels.items() if k.startswith("Plot") for path in p["paths"]}
+    assert shown <= recorded
+
+    def leaves(node):
+        return [node] if isinstance(node, str) else leaves(node["first"]) + leaves(node["second"])
+
+    assert sorted(leaves(layout["layout"])) == sorted(panels)

@@ -6,7 +6,8 @@ joint_states (sensor_msgs/JointState, rad), arm/status (playmates_msgs/ArmStatus
 (diagnostic_msgs/DiagnosticArray, one status per servo) and the robot's frames
 (playmates.frames): /tf (odom -> base_link, base_link -> torso_link -> neck_link from the
 odometry and the joint angles, every control cycle) and /tf_static (neck_link -> camera_link ->
-camera_optical_frame from hw/camera.yaml, once, latched), with frame ids prefixed by the robot
+camera_optical_frame from hw/camera.yaml and map -> odom from the robot's home pose in
+``playground`` (hw/playground.yaml), once, latched), with frame ids prefixed by the robot
 (``jimmy/odom``). Parameters: ``robot`` (hw/<robot>.yaml or a path), ``port`` (overrides the
 yaml's bus.port: a /dev/ttyUSB* device or the simulated pty), ``latency_ms`` (0: the yaml's, at
 least 15 on a pty), ``rate`` (control cycles per second), ``diagnostics_rate``, ``odom_frame``
@@ -31,6 +32,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from tf2_msgs.msg import TFMessage
 
+from playmates.behaviour import BehaviourError
+from playmates.behaviour.places import load_playground
 from playmates.dynamixel import DynamixelError, RobotDriver, load_robot
 from playmates.frames import RobotFrames
 from playmates.perception.camera import load_camera
@@ -51,6 +54,7 @@ class DynamixelNode(Node):
         diag_rate = float(self.declare_parameter("diagnostics_rate", 1.0).value)
         prefix_param = self.declare_parameter("frame_prefix", "").value
         camera_file = self.declare_parameter("camera_file", "").value
+        playground = self.declare_parameter("playground", "playground").value
         self.publish_tf = bool(self.declare_parameter("publish_tf", True).value)
         odom_frame = self.declare_parameter("odom_frame", "").value
         base_frame = self.declare_parameter("base_frame", "").value
@@ -83,7 +87,13 @@ class DynamixelNode(Node):
         self.tf_pub = self.create_publisher(TFMessage, "/tf", TF) if self.publish_tf else None
         if self.publish_tf:
             self.tf_static_pub = self.create_publisher(TFMessage, "/tf_static", TF_STATIC)
-            self.tf_static_pub.publish(tf_message(self.frames.static(), self.get_clock().now().to_msg()))
+            fixed = self.frames.static()
+            try:
+                home = load_playground(playground).home(self.robot.name)
+                fixed.append(self.frames.home(home.x, home.y, home.yaw))
+            except BehaviourError as exc:
+                self.get_logger().warning(f"no map -> {self.odom_frame} transform: {exc}")
+            self.tf_static_pub.publish(tf_message(fixed, self.get_clock().now().to_msg()))
         self.create_subscription(ArmAction, "arm/action", self.on_action, EVENTS)
         self.create_subscription(Twist, "cmd_vel", self.on_cmd_vel, EVENTS)
         self.create_timer(1.0 / rate, self.on_tick)
