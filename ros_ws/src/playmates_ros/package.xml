@@ -31,6 +31,7 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
 
   <!-- Third-party Python, for the nodes and the parts of the core they use -->
   <exec_depend>python3-numpy</exec_depend>
