@@ -137,7 +137,7 @@ def test_the_bag_holds_every_message_with_types_definitions_hashes_and_qos(bag):
 
     info = start_module("playmates.bag", "info", str(bag))
     assert info.wait_exit(10) == 0
-    assert "Topic: /src/blobs   | Type: playmates_msgs/msg/BlobArray | Count:" in info.output
+    assert "Topic: /src/blobs | Type: playmates_msgs/msg/BlobArray | Count:" in info.output
     assert f"Messages:          {sum(len(v) for v in messages.values())}" in info.output
 
 
@@ -213,3 +213,71 @@ def test_all_topics_also_later_ones_and_a_killed_recorder_loses_only_the_last_se
     messages = recorded_messages(path)
     assert len(messages["/src/chatter"]) == 10 and "/src/blobs" in messages
     assert "/src/state" not in messages  # excluded
+
+
+def test_rosbag2_record_flags_split_compress_select_pause_and_sim_time(tmp_path):
+    """-e/--exclude-topics select, -d splits into <bag>_N.mcap(.zstd), --compression-mode file
+    compresses, --start-paused waits for SIGUSR1 (SPACE on a terminal), --use-sim-time stamps with
+    /clock; then play -p --remap plays the split, compressed bag under another name once resumed."""
+    from support.processes import TopicListener, start_talker
+
+    from playmates.bag.reader import BagReader
+
+    keep, skip = tmp_path / "keep", tmp_path / "paused"
+    with start_talker("-p", "topic:=/rec/keep", "-p", "rate:=20.0") as talker, \
+         start_talker("-p", "topic:=/rec/skip", "-p", "rate:=20.0"):
+        talker.wait_for_line("publishing std_msgs/msg/String")
+        with start_module("playmates.bag", "record", "-o", str(keep), "-e", "^/rec/", "--exclude-topics", "/rec/skip",
+                          "-d", "1", "--compression-mode", "file", "--compression-format", "zstd",
+                          "--duration", "4.5", env=ENV) as split, \
+             start_module("playmates.bag", "record", "-o", str(skip), "--topics", "/rec/keep", "--start-paused",
+                          env=ENV) as paused:
+            paused.wait_for_line("subscribed to /rec/keep", timeout=30)
+            time.sleep(1.5)
+            resumed_at = time.time_ns()
+            paused.proc.send_signal(signal.SIGUSR1)
+            paused.wait_for_line("Resuming recording.", timeout=10)
+            time.sleep(1.5)
+            assert paused.stop() == 0, paused.output
+            assert split.wait_exit(40) == 0, split.output
+    files = sorted(p.name for p in keep.glob("keep_*.mcap.zstd"))
+    assert len(files) >= 2 and files[0] == "keep_0.mcap.zstd", sorted(p.name for p in keep.iterdir())
+    with BagReader(keep) as bag:
+        assert [t.name for t in bag.info.topics] == ["/rec/keep"]
+        assert [f.name for f in bag.info.files] == files
+        stamps = [stamp for _topic, stamp, _data in bag.messages()]
+    gaps = [(b - a) / 1e9 for a, b in zip(stamps, stamps[1:])]
+    assert len(stamps) >= 20 and max(gaps) < 0.5, "a split lost messages"
+    with BagReader(skip) as bag:
+        first = min(stamp for _t, stamp, _d in bag.messages())
+    assert first >= resumed_at - 50_000_000, "a message from before the resume was written"
+
+    # Played paused under another name: nothing until SIGUSR1, then every message.
+    with TopicListener("/replayed", "std_msgs/msg/String") as listener:
+        player = start_module("playmates.bag", "play", str(keep), "-p", "--remap", "/rec/keep:=/replayed", env=ENV)
+        with player:
+            player.wait_for_line("Playback paused", timeout=30)
+            listener.wait_for_publishers(1, timeout=30)
+            listener.spin_for(1.5)
+            assert listener.messages == []
+            player.proc.send_signal(signal.SIGUSR1)
+            listener.wait_for(len(stamps), timeout=30)
+            assert player.wait_exit(30) == 0
+
+
+def test_use_sim_time_stamps_with_the_clock(tmp_path):
+    from support.processes import start_talker
+
+    from playmates.bag.reader import BagReader
+
+    path = tmp_path / "sim"
+    with start_talker("-p", "topic:=/clock", "-p", "type:=rosgraph_msgs/msg/Clock", "-p", "rate:=50.0",
+                      "-p", "values:='{clock: {sec: 1000, nanosec: $n000000}}'", "-p", "reliability:=best_effort"), \
+         start_talker("-p", "topic:=/rec/chatter", "-p", "rate:=10.0") as talker:
+        talker.wait_for_line("publishing std_msgs/msg/String")
+        with start_module("playmates.bag", "record", "-o", str(path), "--topics", "/rec/chatter", "--use-sim-time",
+                          "--duration", "3", env=ENV) as recorder:
+            assert recorder.wait_exit(40) == 0, recorder.output
+    with BagReader(path) as bag:
+        stamps = [stamp for _t, stamp, _d in bag.messages()]
+    assert stamps and all(1000e9 <= s < 1001e9 for s in stamps), stamps[:5]
