@@ -418,18 +418,23 @@ class Recorder:
             self.on_message(rec.topic)
 
     def flush(self, force: bool = False) -> None:
-        """Write the pending chunk to disk (called periodically), so a kill loses little."""
+        """Write the pending chunk to disk (called often): every ``flush_interval`` s, and as soon
+        as it holds ``max_cache_size`` bytes (0: every call), so a kill loses little."""
         now = time.monotonic()
-        if not self._can_flush or (not force and now - self._last_flush < self.flush_interval):
+        if not self._can_flush:
             return
-        self._last_flush = now
         with self._lock:
             storage = self._writer.storage if self._writer is not None else None
             if storage is None:
                 return
             try:
                 # rosbags' McapWriter: a chunk is only written when 1 MiB has accumulated.
-                if storage.chunk.bio.tell():
+                pending = storage.chunk.bio.tell()
+                full = pending >= max(self.options.max_cache_size, 1)
+                if not (force or full or now - self._last_flush >= self.flush_interval):
+                    return
+                self._last_flush = now
+                if pending:
                     storage.close_chunk()
                     storage.bio.flush()
             except OSError as exc:
