@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from support.processes import TopicListener, start_playmates
 
 from playmates.perception.blobs import BlobDetector
@@ -91,3 +92,27 @@ def test_real_time_factor_and_lighting_are_parameters_changeable_while_running(t
         node.destroy_node()
         rclpy.shutdown()
         sim.close()
+
+
+@pytest.mark.parametrize("where", ["render worker", "inline"])
+def test_each_simulated_image_has_its_camera_info_in_the_optical_frame(tmp_path, where):
+    """Both camera paths (the render worker process, and the bridge drawing inline) publish
+    sensor_msgs/CameraInfo beside every image: same stamp, <robot>/camera_optical_frame, hw/camera.yaml's K."""
+    flags = ["--render-inline"] if where == "inline" else []
+    with start_playmates("sim", "--rtf", "2", "--link-dir", str(tmp_path), "--camera-size", "320x240", *flags) as sim:
+        sim.wait_for_line("jenny: servo port", timeout=45)
+        with TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as images, \
+             TopicListener("/jimmy/camera/camera_info", "sensor_msgs/msg/CameraInfo", qos_profile_sensor_data) as infos:
+            images.wait_for(4, timeout=45)
+            infos.wait_for(4, timeout=30)
+            images.spin_for(0.3)
+    by_stamp = {(i.header.stamp.sec, i.header.stamp.nanosec): i for i in infos.messages}
+    paired = [by_stamp[(m.header.stamp.sec, m.header.stamp.nanosec)] for m in images.messages
+              if (m.header.stamp.sec, m.header.stamp.nanosec) in by_stamp]
+    assert len(paired) >= 3
+    assert {m.header.frame_id for m in images.messages} == {"jimmy/camera_optical_frame"}
+    info = paired[-1]
+    assert (info.header.frame_id, info.width, info.height, info.distortion_model) == (
+        "jimmy/camera_optical_frame", 320, 240, "plumb_bob")
+    assert list(info.k) == pytest.approx([277.15, 0, 159.5, 0, 277.15, 119.5, 0, 0, 1])
+    assert list(info.d) == [0.0] * 5 and list(info.p)[:3] == pytest.approx([277.15, 0, 159.5])
