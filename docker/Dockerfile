@@ -56,12 +56,12 @@ COPY . /opt/playmates
 # Editable (-e): the core finds hw/ and sim_bridge/worlds/ next to its own source files.
 # --no-deps: its dependencies came from apt through rosdep above. Letting pip resolve them
 # would replace Ubuntu's numpy 1.26 with numpy 2 (opencv-python pulls it in), and ROS's
-# compiled message support, built against Ubuntu's numpy, would stop importing. mcap has no
-# apt package: pip, with numpy pinned to the installed one. pyproject's ros-jazzy-* wheels are
+# compiled message support, built against Ubuntu's numpy, would stop importing. mcap and shtab
+# (shell completion) have no apt package: pip, with numpy pinned to the installed one. pyproject's ros-jazzy-* wheels are
 # the pip-only machines' rclpy; here ROS's own packages from apt are used.
 RUN python3 -c 'import numpy; print(f"numpy=={numpy.__version__}")' > /tmp/system-numpy.txt \
     && python3 -m pip install --no-deps -e /opt/playmates \
-    && python3 -m pip install -c /tmp/system-numpy.txt mcap \
+    && python3 -m pip install -c /tmp/system-numpy.txt mcap shtab \
     && rm /tmp/system-numpy.txt \
     && mkdir -p /var/lib/playmates
 

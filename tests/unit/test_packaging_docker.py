@@ -44,6 +44,8 @@ IMAGE_SOURCES = {
     "ros-jazzy-common-interfaces": ("none", "the pip wheels of the interfaces; rosdep installs them from apt"),
     "rosbags": ("rosdep", "python3-rosbags-pip"),
     "mcap": ("pip", "mcap"),
+    "shtab": ("pip", "shtab"),
+    "ros-jazzy-rosidl-adapter": ("none", "ROS's own rosidl_adapter (rosidl_default_generators) is in the ros:jazzy image"),
     "opencv-python-headless": ("rosdep", "python3-opencv"),
     "dynamixel-sdk": ("rosdep", "dynamixel_sdk"),
     "pyserial": ("rosdep", "python3-serial"),
