@@ -73,9 +73,10 @@ def test_hz_reports_the_talker_rate():
 def test_list_verbose_type_find_and_info_print_as_ros2():
     with start_talker("-r", "__ns:=/jimmy", "-p", "rate:=5.0") as talker:
         talker.wait_for_line("publishing std_msgs/msg/String")
-        with start_playmates("topic", "list", "-v") as listing:
+        with start_playmates("topic", "list", "-v", "-s") as listing:  # -s: --use-sim-time, as in ros2
             assert listing.wait_exit(40) == 0
         out = listing.stdout_lines
+        assert " * /clock [rosgraph_msgs/msg/Clock] 1 subscriber" in out  # the tool's own clock, with -s
         # ros2topic's show_topic_info: two sections, each ended by an empty line.
         published = out.index("Published topics:")
         assert " * /jimmy/chatter [std_msgs/msg/String] 1 publisher" in out[published:]

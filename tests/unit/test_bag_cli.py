@@ -93,3 +93,36 @@ def test_play_refuses_a_rate_or_delay_that_is_not_one(tmp_path, capsys):
         with pytest.raises(SystemExit):
             main(["bag", "play", str(path), flag, value])
         assert message in capsys.readouterr().err
+
+
+def test_splitting_by_size_writes_rosbag2s_layout_that_rosbags_reads_whole(tmp_path):
+    """-b BYTES: <bag>_0.mcap, <bag>_1.mcap, ... and one metadata.yaml listing them (rosbag2's layout)."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    from playmates.bag.recorder import RecordOptions, _Recorded, _SplitWriter
+    from playmates.bag.types import message_definition, type_hash
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    String = store.types["std_msgs/msg/String"]
+    out = tmp_path / "sized"
+    writer = _SplitWriter(out, RecordOptions(topics=("/t",), max_bag_size=4096))
+    writer.open()
+    rec = _Recorded("/t", "std_msgs/msg/String", None, None, message_definition("std_msgs/msg/String"),
+                    type_hash("std_msgs/msg/String"))
+    rec.connection = writer.add_connection(rec)
+    sent = []
+    for i in range(120):
+        data = store.serialize_cdr(String(data=f"message {i:03d} " + "x" * 80), "std_msgs/msg/String")
+        stamp = 1_700_000_000_000_000_000 + i * 10_000_000
+        if writer.due(stamp, len(data)):
+            writer.rotate([rec])
+        writer.write(rec.connection, stamp, data)
+        sent.append((stamp, bytes(data)))
+    writer.close()
+    files = sorted(p.name for p in out.glob("*.mcap"))
+    assert len(files) >= 3 and files[:2] == ["sized_0.mcap", "sized_1.mcap"] and not list(out.glob(".split-*"))
+    with AnyReader([out]) as reader:
+        got = [(stamp, bytes(raw)) for _c, stamp, raw in reader.messages()]
+    assert got == sent
+    assert main(["bag", "info", str(out)]) == 0
