@@ -178,7 +178,9 @@ def test_node_info_prints_every_endpoint_as_ros2():
     assert missing.stderr_lines == ["Unable to find node '/jimmy/nobody'"]
 
 
-def test_param_list_get_set_dump_over_the_parameter_services():
+def test_param_list_get_set_dump_over_the_parameter_services(tmp_path):
+    params = tmp_path / "talker.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    depth: 12\n")
     with start_talker("-r", "__ns:=/jimmy", "-p", "rate:=4.0") as talker:
         talker.wait_for_line("publishing std_msgs/msg/String")
         with start_playmates("param", "list", "/jimmy/talker", "--param-type") as listing:
@@ -189,6 +191,10 @@ def test_param_list_get_set_dump_over_the_parameter_services():
         with start_playmates("param", "set", "/jimmy/talker", "count", "7") as ok, \
              start_playmates("param", "set", "/jimmy/talker", "rate", "fast") as wrong:
             assert ok.wait_exit(60) == 0 and wrong.wait_exit(60) == 0  # ros2 param set exits 0 on a refusal
+        with start_playmates("param", "describe", "/jimmy/talker", "rate") as described, \
+             start_playmates("param", "load", "/jimmy/talker", str(params)) as loaded, \
+             start_playmates("param", "delete", "/jimmy/talker", "rate") as deleted:
+            assert described.wait_exit(60) == 0 and loaded.wait_exit(60) == 0 and deleted.wait_exit(60) == 0
         with start_playmates("param", "dump", "/jimmy/talker") as dump, \
              start_playmates("param", "get", "/jimmy/talker", "no_such_parameter") as unset, \
              start_playmates("param", "get", "/nowhere", "x") as nowhere:
@@ -202,3 +208,8 @@ def test_param_list_get_set_dump_over_the_parameter_services():
     assert dumped["/jimmy/talker"]["ros__parameters"]["rate"] == 4.0
     assert dump.stdout_lines[:2] == ["/jimmy/talker:", "  ros__parameters:"]
     assert unset.stderr_lines[-1] == "Parameter not set" and nowhere.stderr_lines[-1] == "Node not found"
+    assert described.stdout_lines == ["Parameter name: rate", "  Type: double", "  Constraints:"]
+    assert loaded.stdout_lines == ["Set parameter depth successful"]
+    assert dumped["/jimmy/talker"]["ros__parameters"]["depth"] == 12
+    # rclpy refuses to undeclare a statically typed parameter, and ros2 param delete says so.
+    assert deleted.stderr_lines[-1] == "Deleting parameter failed: Static parameter cannot be undeclared"

@@ -1,4 +1,4 @@
-"""``playmates param list|get|set|dump``: ros2 param's verbs over the parameter services.
+"""``playmates param list|get|set|dump|describe|load|delete``: ros2 param's verbs over the parameter services.
 
 The calls go through rclpy's ``AsyncParameterClient`` (the services every rclpy and rclcpp node
 offers: list_parameters, get_parameters, set_parameters, describe_parameters), and the flags
@@ -226,6 +226,81 @@ def _param_dump(args: argparse.Namespace) -> int:
     return 0
 
 
+def _param_describe(args: argparse.Namespace) -> int:
+    tool = _probe(args)
+    try:
+        if not _wait_for_node(tool, args, _absolute(args.node_name)):
+            raise Ros2Exit("Node not found")
+        client = _Client(tool, args.node_name)
+        client.require()
+        response = client.call(client.client.describe_parameters(args.parameter_names))
+    finally:
+        tool.close()
+    for descriptor in response.descriptors:
+        print("Parameter name:", descriptor.name)
+        print("  Type:", _TYPE_STRINGS[_type_key(descriptor.type)])
+        if descriptor.description:
+            print("  Description:", descriptor.description)
+        print("  Constraints:")
+        if descriptor.read_only:
+            print("    Read only: true")
+        ranges = list(descriptor.floating_point_range) + list(descriptor.integer_range)
+        if ranges:
+            print("    Min value:", ranges[0].from_value)
+            print("    Max value:", ranges[0].to_value)
+            if ranges[0].step:
+                print("    Step:", ranges[0].step)
+        if descriptor.additional_constraints:
+            print("    Additional constraints:", descriptor.additional_constraints)
+    return 0
+
+
+def _param_load(args: argparse.Namespace) -> int:
+    from rclpy.parameter import parameter_dict_from_yaml_file
+
+    absolute = _absolute(args.node_name)
+    try:
+        names = list(parameter_dict_from_yaml_file(args.parameter_file, not args.no_use_wildcard).values())
+    except (OSError, RuntimeError, ValueError, TypeError) as exc:
+        raise Ros2Exit(f"cannot read parameter file {args.parameter_file}: {exc}") from None
+    tool = _probe(args)
+    try:
+        if not _wait_for_node(tool, args, absolute):
+            raise Ros2Exit("Node not found")
+        client = _Client(tool, absolute)
+        client.require()
+        response = client.call(client.client.load_parameter_file(args.parameter_file, not args.no_use_wildcard))
+    finally:
+        tool.close()
+    for parameter, result in zip(names, response.results):
+        if result.successful:
+            print(f"Set parameter {parameter.name} successful" + (f": {result.reason}" if result.reason else ""))
+        else:
+            print(f"Set parameter {parameter.name} failed" + (f": {result.reason}" if result.reason else ""),
+                  file=sys.stderr)
+    return 0
+
+
+def _param_delete(args: argparse.Namespace) -> int:
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+
+    tool = _probe(args)
+    try:
+        if not _wait_for_node(tool, args, _absolute(args.node_name)):
+            raise Ros2Exit("Node not found")
+        client = _Client(tool, args.node_name)
+        client.require()
+        unset = Parameter(name=args.parameter_name, value=ParameterValue(type=ParameterType.PARAMETER_NOT_SET))
+        result = client.call(client.client.set_parameters([unset])).results[0]
+    finally:
+        tool.close()
+    if result.successful:
+        print("Deleted parameter successfully" + (f": {result.reason}" if result.reason else ""))
+    else:
+        print("Deleting parameter failed" + (f": {result.reason}" if result.reason else ""), file=sys.stderr)
+    return 0
+
+
 def _node_args(p: argparse.ArgumentParser) -> None:
     add_node_arguments(p)
     p.add_argument("node_name", help="Name of the ROS node")
@@ -244,6 +319,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                               "parameter services.")
     verbs = param.add_subparsers(dest="verb", metavar="Call `playmates param <command> -h` for more detailed usage.",
                                  title="Commands")
+
+    p = verbs.add_parser("delete", help="Delete parameter", description="Delete parameter.")
+    _node_args(p)
+    p.add_argument("parameter_name", help="Name of the parameter")
+    _timeout(p)
+    p.set_defaults(func=_param_delete)
+
+    p = verbs.add_parser("describe", help="Show descriptive information about declared parameters",
+                         description="Show descriptive information about declared parameters.")
+    _node_args(p)
+    p.add_argument("parameter_names", nargs="+", help="Names of the parameters")
+    _timeout(p)
+    p.set_defaults(func=_param_describe)
 
     p = verbs.add_parser("dump", help="Show all of the parameters of a node in a YAML file format",
                          description="Show all of the parameters of a node in a YAML file format.")
@@ -268,6 +356,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--param-prefixes", nargs="+", default=[], help="Only list parameters with the provided prefixes")
     p.add_argument("--param-type", action="store_true", help="Print parameter types with parameter names")
     p.set_defaults(func=_param_list)
+
+    p = verbs.add_parser("load", help="Load parameter file for a node", description="Load parameter file for a node.")
+    _node_args(p)
+    p.add_argument("parameter_file", help="Parameter file")
+    p.add_argument("--no-use-wildcard", action="store_true",
+                   help="Do not load parameters in the '/**' namespace into the node")
+    _timeout(p)
+    p.set_defaults(func=_param_load)
 
     p = verbs.add_parser("set", help="Set parameter", description="Set parameter.")
     _node_args(p)
