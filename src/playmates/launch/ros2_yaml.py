@@ -156,9 +156,8 @@ class _Loader:
     # -- substitutions
 
     def sub(self, value: Any, scope: _Scope, where: str) -> str:
-        text = _text(value)
-        out, end = self._parse(text, 0, scope, where, nested=False)
-        return out
+        """``value`` as text with every substitution evaluated in ``scope``."""
+        return self._parse(_text(value), 0, scope, where, nested=False)[0]
 
     def _parse(self, text: str, i: int, scope: _Scope, where: str, *, nested: bool) -> tuple[str, int]:
         out: list[str] = []
