@@ -20,7 +20,7 @@ from playmates.launch.graph import NodeSpec, load_graph
 ROOT = Path(__file__).resolve().parents[2]
 NODES = ROOT / "ros_ws" / "src" / "playmates_ros" / "playmates_ros"
 SHIPPED = sorted([*(ROOT / "ros_ws" / "src" / "playmates_ros" / "graphs").glob("*.yaml"),
-                  *(ROOT / "ros_ws" / "src" / "playmates_ros" / "launch").glob("sim.launch.yaml"),
+                  *(ROOT / "ros_ws" / "src" / "playmates_ros" / "launch" / n for n in ("sim.launch.yaml", "robot.launch.yaml")),
                   *(p for p in (ROOT / "src" / "playmates" / "launch" / "examples").glob("*.yaml")
                     if not p.name.endswith(".params.yaml"))])
 #: Every params file shipped, each of which some shipped graph must use (so it is checked below).

@@ -25,6 +25,15 @@ def _shape(entry):
     return ("process", entry.name, entry.command, entry.required, entry.respawn)
 
 
+@pytest.mark.parametrize("arguments", [[], ["role:=partner", "robot:=jenny", "partner:=jimmy", "camera:=1", "environment:=act3-obj50"]])
+def test_the_robot_launch_file_starts_what_the_robot_graph_starts(arguments):
+    launch = ROOT / "ros_ws" / "src" / "playmates_ros" / "launch" / "robot.launch.yaml"
+    from_yaml, from_graph = load_graph(launch, arguments), load_graph(SIM_GRAPH.with_name("robot.yaml"), arguments)
+    assert [_shape(e) for e in from_yaml.entries] == [_shape(e) for e in from_graph.entries]
+    camera = from_yaml.entries[0]
+    assert camera.parameters[0]["device"] == ("1" if arguments else "0")  # type: str keeps the index a string
+
+
 @pytest.mark.parametrize("arguments", [[], ["strategy:=blind-mimicking", "setting:=act3-obj50", "budget:=3",
                                             "fresh:=true", "learner:=jenny", "partner:=jimmy"]])
 def test_the_two_robot_launch_file_starts_what_the_graph_starts(arguments):
@@ -115,6 +124,8 @@ launch:
     ("- node: {pkg: playmates_ros, exec: camera, name: \"$(env PM_UNSET_FOR_SURE)\"}", r"'PM_UNSET_FOR_SURE' is not set"),
     ("- include: {file: missing.launch.yaml}", r"included file .*missing.launch.yaml does not exist"),
     ("- executable: {cmd: x, respawn: 'true', on_exit: shutdown}", r"'respawn: true' and 'on_exit: shutdown' contradict"),
+    ("- node: {pkg: playmates_ros, exec: x, param: [{name: n, value: abc, type: int}]}", r"'abc' is not of type int"),
+    ("- node: {pkg: playmates_ros, exec: x, param: [{name: n, value: 1, type: number}]}", r"type 'number' is not one of"),
     ("- node: {pkg: nowhere_pkg, exec: x, param: [{from: \"$(find-pkg-share nowhere_pkg)/p.yaml\"}]}",
      r"package 'nowhere_pkg' not found"),
 ])

@@ -5,7 +5,7 @@
 with launch's meanings:
 
 - actions ``arg`` (name, default, description, choices), ``let`` (name, value), ``node`` (pkg,
-  exec, name, namespace, param, remap, args, ros_args, env, respawn, respawn_delay,
+  exec, name, namespace, param (with launch_ros' ``type:``), remap, args, ros_args, env, respawn, respawn_delay,
   respawn_max_retries, on_exit, output), ``executable`` (cmd, name, cwd, env, respawn,
   respawn_delay, respawn_max_retries, on_exit, output, shell), ``group`` (scoped, children), ``push-ros-namespace`` (namespace), ``include`` (file,
   arg), each with ``if``/``unless``;
@@ -348,10 +348,12 @@ class _Loader:
                     parameters.append(flatten_parameters(inline, here))
                     inline = {}
                 parameters.append(self.parameter_file(self.sub(item["from"], scope, here), scope, here))
-            elif isinstance(item, dict) and set(item) == {"name", "value"}:
-                inline[self.sub(item["name"], scope, here)] = self.value(item["value"], scope, here)
+            elif isinstance(item, dict) and set(item) in ({"name", "value"}, {"name", "value", "type"}):
+                kind = _text(item.get("type", "yaml"))
+                inline[self.sub(item["name"], scope, here)] = self.typed(item["value"], kind, scope, here)
             else:
-                raise LaunchError(f"{here}: a parameter is {{name: NAME, value: VALUE}} or {{from: FILE}}, not {item!r}")
+                raise LaunchError(f"{here}: a parameter is {{name: NAME, value: VALUE[, type: TYPE]}} or {{from: FILE}}, "
+                                  f"not {item!r}")
         if inline:
             parameters.append(flatten_parameters(inline, where))
         remappings = []
@@ -366,6 +368,29 @@ class _Loader:
         return NodeSpec(name=name, namespace=namespace, executable=executable, package=package,
                         parameters=tuple(parameters), remappings=tuple(remappings), arguments=tuple(arguments),
                         **self._common(body, scope, where))
+
+    def typed(self, raw: Any, kind: str, scope: _Scope, where: str) -> Any:
+        """A parameter value of launch_ros' ``type:`` (str, bool, int, float, list_of_*, yaml)."""
+        if kind == "yaml":
+            return self.value(raw, scope, where)
+        scalar = {"str": str, "bool": bool, "int": int, "float": float}
+        if kind.startswith("list_of_") and kind[8:] in scalar:
+            if not isinstance(raw, list):
+                raise LaunchError(f"{where}: type {kind} needs a list value, got {raw!r}")
+            return [self.typed(v, kind[8:], scope, where) for v in raw]
+        if kind not in scalar:
+            raise LaunchError(f"{where}: type {kind!r} is not one of str, bool, int, float, list_of_str, "
+                              "list_of_bool, list_of_int, list_of_float, yaml")
+        if kind == "str":
+            return self.sub(raw, scope, where)  # kept as text, never re-read as YAML
+        value = self.value(raw, scope, where)
+        if kind == "bool" and isinstance(value, bool):
+            return value
+        if kind == "int" and isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if kind == "float" and isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+        raise LaunchError(f"{where}: {value!r} is not of type {kind}")
 
     def value(self, raw: Any, scope: _Scope, where: str) -> Any:
         """A parameter value: text is substituted and read as YAML (launch_ros), lists item by item."""

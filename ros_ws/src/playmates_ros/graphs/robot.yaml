@@ -23,7 +23,7 @@ nodes:
     nodes:
       - executable: camera
         parameters:
-          - {device: "${camera}"}
+          - {device: "'${camera}'"}   # quoted: a device index ("0") stays the string the node declares
       - executable: microphone
         parameters:
           - {device: "${audio_device}"}
