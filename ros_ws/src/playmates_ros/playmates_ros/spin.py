@@ -83,6 +83,7 @@ class _ParameterServices:
         self._hosts: list[_ParametersOf] = []  # ParameterService keeps only a weak reference
         self._services: list[ParameterService] = []
         self.thread: threading.Thread | None = None
+        self._stopping = threading.Event()
 
     def serve(self, node: Node) -> None:
         """Move ``node``'s parameter services to a companion node answered by this thread."""
@@ -105,12 +106,23 @@ class _ParameterServices:
 
     def _spin(self) -> None:
         assert self.executor is not None
+        # Short waits, not spin(): close() must be able to end this thread and join it.
         try:
-            self.executor.spin()
+            while not self._stopping.is_set() and self.executor.context.ok():
+                self.executor.spin_once(timeout_sec=0.25)
         except (ExternalShutdownException, RCLError):
             pass  # the context is shut down: the nodes are stopping
 
     def close(self) -> None:
+        """Stop and join the thread, then destroy the companion nodes.
+
+        Joined, not left as a daemon: a thread still inside rcl's wait when the interpreter
+        finalises dies re-taking the GIL, and the C++ frames it unwinds through abort the whole
+        process ("terminate called without an active exception", exit status -6).
+        """
+        self._stopping.set()
+        if self.thread is not None:
+            self.thread.join(timeout=5.0)
         if self.executor is not None:
             self.executor.shutdown(timeout_sec=1.0)
         for companion in self.companions:
