@@ -578,7 +578,7 @@ def test_a_robot_container_graph_explores_the_simulated_world_through_the_bridge
                     break
                 states.wait_for(len(states.messages) + 1, timeout=60)
             assert any(m.state == "approach" for m in states.messages), [m.state for m in states.messages]
-            assert not [m.failure for m in states.messages if m.failure]
+            assert not [(m.state, m.failure, m.detail) for m in states.messages if m.failure]
             code = launcher.stop(timeout=20)
     assert code == 0, launcher.output[-3000:]
     assert "process has died" not in launcher.output

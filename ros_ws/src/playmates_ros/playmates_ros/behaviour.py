@@ -222,6 +222,11 @@ class BehaviourNode(Node):
         self.create_subscription(TurnMsg, "/turn", self.on_turn, STATE)
 
         self.started = False
+        # The first interaction waits for the robot's senses: a blob frame (the camera and the
+        # detector are up) and odometry (the servos answer). Started without them, the first
+        # look would fail as object_not_seen while the detector is still loading.
+        self._waiting_for = {"blobs": True, "odom": True}
+        self._waiting_since: float | None = None
         self._early: list[tuple[str, Any]] = []  # events before the session is loaded
         self.create_timer(1.0 / tick_rate, self.on_tick)
         self.get_logger().info(
@@ -264,12 +269,14 @@ class BehaviourNode(Node):
 
     # ---- inputs --------------------------------------------------------------------------
     def on_odom(self, msg: Any) -> None:
+        self._waiting_for["odom"] = False
         pose = msg.pose.pose
         self.publish(self.fsm.on_odom(Pose2D(pose.position.x, pose.position.y, yaw_of(pose.orientation)), self.now()))
 
     def on_blobs(self, msg: Any) -> None:
         frame = BlobFrame(seconds(msg.header.stamp), tuple(
             Blob(b.colour, b.size_class, float(b.bearing), float(b.distance)) for b in msg.blobs))
+        self._waiting_for["blobs"] = False
         self.feed("on_blobs", frame)
 
     def on_arm_status(self, msg: Any) -> None:
@@ -308,6 +315,14 @@ class BehaviourNode(Node):
         if not self.started:
             if now <= 0.0:
                 return  # sim time not running yet
+            missing = [name for name, waiting in self._waiting_for.items() if waiting]
+            if missing:
+                if self._waiting_since is None or now - self._waiting_since >= 10.0:
+                    self._waiting_since = now
+                    self.get_logger().info(
+                        f"waiting for {' and '.join(self.resolve_topic_name(n) for n in missing)} before the "
+                        "first interaction (are the blob detector and the dynamixel node running?)")
+                return
             self.started = True
             self.publish(self.fsm.start(now))
             early, self._early = self._early, []
