@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shlex
 import sys
+from pathlib import Path
 
 from playmates.launch.graph import Graph, NodeSpec, find_graph, load_graph, read_graph
 from playmates.launch.dds import local_environment
-from playmates.launch.supervisor import Supervisor
+from playmates.launch.errors import LaunchError
+from playmates.launch.supervisor import CRASH_LOOP, CRASH_WINDOW, Supervisor
 
 EPILOG = """\
 examples:
@@ -18,8 +21,11 @@ examples:
   playmates launch robot --show-args           the graph's arguments and defaults
   playmates launch robot --dry-run             print the command lines, start nothing
 
-Ctrl-C stops every process (SIGINT, then SIGTERM, then SIGKILL after the timeouts; press it again
-to skip to the next signal). The exit status is 1 if a required process failed, else 0.
+Ctrl-C (or SIGTERM) stops every process (SIGINT, then SIGTERM, then SIGKILL after the timeouts;
+press it again to skip to the next signal). A respawning entry that exits with status 2 (bad
+parameters), dies 5 times in a row within 10 s of starting, or dies after its respawn_max_retries
+is given up on and stops the graph, with its last lines. The exit status is 1 if a required
+process failed or an entry was given up on, else 0.
 The format of graph files is in docs/launch.md.
 """
 
@@ -70,14 +76,46 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--domain-id", type=int, metavar="N", help="set ROS_DOMAIN_ID for every process")
     parser.add_argument("-s", "--show-args", action="store_true", help="list the graph's arguments and exit")
-    parser.add_argument("--dry-run", action="store_true", help="print each process's command line and exit")
+    parser.add_argument("--dry-run", action="store_true",
+                        help="print each process's command line, check that every executable and program "
+                        "exists, and exit (1 when one does not)")
+    parser.add_argument("--status-file", metavar="FILE", type=Path,
+                        help="at the end, write why the graph stopped (JSON: reason, and per failed entry its "
+                        "label, why and last lines)")
     parser.add_argument(
-        "--sigterm-timeout", type=float, default=5.0, metavar="S", help="seconds from SIGINT to SIGTERM (default 5)"
+        "--sigterm-timeout", type=_seconds, default=5.0, metavar="S", help="seconds from SIGINT to SIGTERM (default 5)"
     )
     parser.add_argument(
-        "--sigkill-timeout", type=float, default=5.0, metavar="S", help="seconds from SIGTERM to SIGKILL (default 5)"
+        "--sigkill-timeout", type=_seconds, default=5.0, metavar="S", help="seconds from SIGTERM to SIGKILL (default 5)"
     )
+    parser.add_argument(
+        "--crash-loop", type=_count, default=CRASH_LOOP, metavar="N",
+        help=f"give up on a respawning entry after N deaths in a row, each within --crash-window of its "
+        f"start (default {CRASH_LOOP})")
+    parser.add_argument(
+        "--crash-window", type=_seconds, default=CRASH_WINDOW, metavar="S",
+        help=f"a death within S seconds of the start counts towards --crash-loop (default {CRASH_WINDOW:g})")
     parser.set_defaults(func=main)
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return value
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds >= 0")
+    return value
 
 
 def show_args(path: str) -> str:
@@ -131,8 +169,21 @@ def main(args: argparse.Namespace) -> int:
         env=environment(args.local, args.domain_id),
         sigterm_timeout=args.sigterm_timeout,
         sigkill_timeout=args.sigkill_timeout,
+        crash_loop=args.crash_loop,
+        crash_window=args.crash_window,
     )
     if args.dry_run:
         sys.stdout.write(dry_run(graph, supervisor))
+        supervisor.check()  # a missing executable is an error here too, not at the real start
         return 0
-    return supervisor.run()
+    if args.status_file is not None:
+        try:
+            args.status_file.parent.mkdir(parents=True, exist_ok=True)
+            args.status_file.write_text("{}")
+        except OSError as exc:
+            raise LaunchError(f"--status-file {args.status_file}: {exc.strerror}; nothing was started") from None
+    try:
+        return supervisor.run()
+    finally:
+        if args.status_file is not None:
+            args.status_file.write_text(json.dumps(supervisor.status(), indent=1) + "\n")

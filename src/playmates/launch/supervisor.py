@@ -4,7 +4,16 @@
 project), so this is a small supervisor in the same spirit: every line a process prints is
 prefixed with its label (``[jimmy/blob_detector] ...``), launcher messages look like launch's
 (``[INFO] [jimmy/blob_detector]: process started with pid [1234]``), and stopping is
-SIGINT -> wait -> SIGTERM -> wait -> SIGKILL, to each process's whole process group.
+SIGINT -> wait -> SIGTERM -> wait -> SIGKILL, to each process's whole process group (SIGTERM at
+once to a process that has printed nothing yet: an interpreter still starting up would turn SIGINT
+into a KeyboardInterrupt traceback).
+
+A respawning entry is given up on, and the graph stopped with the reason and the entry's last
+output lines, when respawning it cannot help: it exited with status 2 (the nodes' status for bad
+parameters or ROS arguments, playmates_ros.spin), it died ``CRASH_LOOP`` times in a row within
+``CRASH_WINDOW`` seconds of starting, or it died after its ``respawn_max_retries`` were spent.
+:attr:`Supervisor.reason` and :attr:`Supervisor.failures` say why it stopped, for a caller (the
+session runner) to show; ``playmates launch --status-file`` writes them as JSON.
 """
 
 from __future__ import annotations
@@ -30,15 +39,24 @@ from typing import TextIO
 from playmates.launch.errors import LaunchError
 from playmates.launch.graph import Entry, NodeSpec, ProcessSpec
 
+__all__ = ["BAD_ARGUMENTS", "CRASH_LOOP", "CRASH_WINDOW", "Failure", "Supervisor", "describe_exit", "pdeathsig"]
 
 _PR_SET_PDEATHSIG = 1
 
+#: Exit status of a node whose parameters or ROS arguments are wrong (playmates_ros.spin):
+#: respawning it would fail the same way.
+BAD_ARGUMENTS = 2
+#: Deaths in a row, each within CRASH_WINDOW seconds of the start, that make a crash loop.
+CRASH_LOOP = 5
+CRASH_WINDOW = 10.0
 
-def _pdeathsig_setter():
-    """A preexec function that asks Linux to SIGTERM the child if the launcher dies.
+
+def pdeathsig(signum: int = signal.SIGTERM):
+    """A preexec function that asks Linux to send the child ``signum`` when its parent dies.
 
     Children run in their own process groups (so that the launcher alone decides how they stop),
-    which means a SIGKILLed launcher would otherwise leave them running.
+    which means a SIGKILLed launcher would otherwise leave them running. (Linux sends it when
+    the parent *thread* that started the child ends: start children from a long-lived thread.)
     """
     if not sys.platform.startswith("linux"):
         return None
@@ -48,8 +66,12 @@ def _pdeathsig_setter():
     except (OSError, AttributeError):
         return None
 
+    parent = os.getpid()
+
     def preexec() -> None:
-        prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        prctl(_PR_SET_PDEATHSIG, signum, 0, 0, 0)
+        if os.getppid() != parent:  # the parent died before the request was made
+            os.kill(os.getpid(), signum)
 
     return preexec
 
@@ -64,6 +86,19 @@ def describe_exit(returncode: int) -> str:
     return f"exit code {returncode}"
 
 
+@dataclass(frozen=True)
+class Failure:
+    """Why the graph stopped because of one entry: what it did and its last output lines."""
+
+    label: str
+    why: str
+    last_lines: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        tail = "".join(f"\n    {line}" for line in self.last_lines)
+        return f"{self.label}: {self.why}" + (f"; its last lines:{tail}" if tail else "")
+
+
 @dataclass
 class _Process:
     spec: Entry
@@ -73,6 +108,9 @@ class _Process:
     tail: deque[str] = field(default_factory=lambda: deque(maxlen=10))
     threads: list[threading.Thread] = field(default_factory=list)
     restarts: int = 0
+    quick_deaths: int = 0  # deaths in a row within CRASH_WINDOW of the start
+    spoke: bool = False  # printed a line since it was (re)started
+    started_at: float = 0.0
     respawn_at: float | None = None
     returncode: int | None = None
     signalled: int | None = None
@@ -100,6 +138,8 @@ class Supervisor:
         out: TextIO | None = None,
         err: TextIO | None = None,
         tail_lines: int = 10,
+        crash_loop: int = CRASH_LOOP,
+        crash_window: float = CRASH_WINDOW,
     ) -> None:
         if not entries:
             raise LaunchError("nothing to launch: the graph has no entries")
@@ -116,7 +156,12 @@ class Supervisor:
         self._stopping: str | None = None
         self._stage = 0  # 0 running, 1 SIGINT sent, 2 SIGTERM sent, 3 SIGKILL sent
         self._stage_since = 0.0
+        self.crash_loop = crash_loop
+        self.crash_window = crash_window
         self.failed: list[str] = []
+        #: why the graph stopped (None while it runs), and the entries that made it stop
+        self.reason: str | None = None
+        self.failures: list[Failure] = []
 
     # -- preparation
 
@@ -175,6 +220,7 @@ class Supervisor:
         prefix = f"[{proc.label}] "
         for raw in iter(pipe.readline, b""):
             line = raw.decode("utf-8", errors="replace").rstrip("\r\n")
+            proc.spoke = True
             proc.tail.append(line)
             self._write(stream, prefix + line + "\n")
         pipe.close()
@@ -197,11 +243,13 @@ class Supervisor:
                 stdout=subprocess.PIPE,
                 stderr=subprocess.PIPE,
                 process_group=0,
-                preexec_fn=_pdeathsig_setter(),
+                preexec_fn=pdeathsig(),
             )
         except OSError as exc:
             raise LaunchError(f"{proc.label}: cannot start {shlex.join(proc.argv)}: {exc}") from None
         proc.popen = popen
+        proc.spoke = False
+        proc.started_at = time.monotonic()
         proc.returncode = None
         proc.signalled = None
         proc.threads = [
@@ -245,17 +293,45 @@ class Supervisor:
             )
             if proc.tail:
                 self._say("ERROR", proc.label, "last lines:\n" + "\n".join(f"    {line}" for line in proc.tail))
-        if spec.respawn and (spec.respawn_max_retries < 0 or proc.restarts < spec.respawn_max_retries):
-            proc.respawn_at = time.monotonic() + spec.respawn_delay
-            self._say("INFO", proc.label, f"respawning in {spec.respawn_delay:g} s")
+        if spec.respawn:
+            give_up = self._not_worth_respawning(proc, returncode)
+            if give_up is None and (spec.respawn_max_retries < 0 or proc.restarts < spec.respawn_max_retries):
+                proc.respawn_at = time.monotonic() + spec.respawn_delay
+                self._say("INFO", proc.label, f"respawning in {spec.respawn_delay:g} s")
+            elif give_up is not None or returncode != 0:
+                # A respawning entry is one the graph needs running; without it the graph is broken.
+                why = give_up or (f"died ({describe_exit(returncode)}) after all {spec.respawn_max_retries} "
+                                  "respawns")
+                self._fail(proc, why)
+                self._say("ERROR", proc.label, f"giving up on it: {why}")
+                self._begin_stop(f"{proc.label} {why}")
         elif spec.required:
             if returncode != 0:
-                self.failed.append(proc.label)
+                self._fail(proc, f"required and exited ({describe_exit(returncode)})")
             self._begin_stop(f"required process {proc.label} exited ({describe_exit(returncode)})")
+
+    def _not_worth_respawning(self, proc: _Process, returncode: int) -> str | None:
+        """Why respawning ``proc`` would not help, or None."""
+        if returncode == 0:
+            proc.quick_deaths = 0
+            return None
+        if returncode == BAD_ARGUMENTS:
+            return (f"exited with status {BAD_ARGUMENTS} (its parameters or arguments are wrong), which "
+                    "a respawn would repeat")
+        quick = time.monotonic() - proc.started_at < self.crash_window
+        proc.quick_deaths = proc.quick_deaths + 1 if quick else 0
+        if proc.quick_deaths >= self.crash_loop:
+            return (f"keeps dying: {proc.quick_deaths} times in a row within {self.crash_window:g} s of "
+                    f"starting (last: {describe_exit(returncode)})")
+        return None
+
+    def _fail(self, proc: _Process, why: str) -> None:
+        self.failed.append(proc.label)
+        self.failures.append(Failure(proc.label, why, tuple(proc.tail)))
 
     def _begin_stop(self, reason: str) -> None:
         if self._stopping is None:
-            self._stopping = reason
+            self._stopping = self.reason = reason
             alive = [p for p in self.processes if p.alive]
             for proc in self.processes:
                 proc.respawn_at = None
@@ -273,7 +349,12 @@ class Supervisor:
             if proc.alive:
                 if self._stage > 1:
                     self._say("WARNING", proc.label, f"still running; sending {signum.name}")
-                self._signal(proc, signum)
+                    self._signal(proc, signum)
+                else:
+                    # One that has printed nothing yet is most likely an interpreter still importing
+                    # its modules, which SIGINT would end in a KeyboardInterrupt traceback; SIGTERM
+                    # ends it quietly (and a node past rclpy.init takes it as it takes SIGINT).
+                    self._signal(proc, signum if proc.spoke else signal.SIGTERM)
 
     def _handle_signal(self, signum: int, _frame: object) -> None:
         self._signals.append(signum)
@@ -301,6 +382,11 @@ class Supervisor:
             self._say("ERROR", "launch", f"failed: {', '.join(self.failed)}")
             return 1
         return 0
+
+    def status(self) -> dict[str, object]:
+        """Why the graph stopped, as ``playmates launch --status-file`` writes it."""
+        return {"reason": self.reason, "failed": [
+            {"label": f.label, "why": f.why, "last_lines": list(f.last_lines)} for f in self.failures]}
 
     def _loop(self) -> None:
         while True:
