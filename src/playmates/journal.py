@@ -7,8 +7,9 @@ is recognised by (robot, sequence) and not counted twice.
 The format is JSON lines with a CRC32 per line, written by hand because no library offers an
 append-only, fsync-per-record, torn-write-tolerant log this small. Nothing is ever dropped
 silently; whatever is not kept goes verbatim to ``<journal>.rejected`` with a line that says
-where it was and why, and is reported (logged and listed in :attr:`InteractionJournal.rejections`)
-by robot and sequence:
+where it was and why, and is reported by robot and sequence: listed in
+:attr:`InteractionJournal.rejections`, and logged when found on open or raised as
+:class:`RecordRejected` on append (for the caller to report):
 
 - on open, a complete, CRC-valid last record that lacks only its final newline is kept (the
   newline is added); a torn last line (the process died while writing it, so it was never
@@ -258,7 +259,9 @@ class InteractionJournal:
             except OSError as exc:
                 log.error("journal %s: cannot keep a refused record aside in %s: %s",
                           self.path, self.rejected_path, exc.strerror)
-        log.error("journal %s: %s not journalled: %s", self.path, rejection.record, reason)
+        # Not logged here: the caller reports the RecordRejected (the learner node once per
+        # sequence, however often the record is resent).
+        log.debug("journal %s: %s not journalled: %s", self.path, rejection.record, reason)
         return RecordRejected(rejection, self.rejected_path)
 
     def append(self, record: Mapping[str, Any]) -> bool:

@@ -472,8 +472,13 @@ class Behaviour:
                 self._next(now)
         return self._flush()
 
-    def on_ack(self, robot: str, sequence: int, now: float) -> list[Output]:
+    def on_ack(self, robot: str, sequence: int, now: float, rejected: bool = False,
+               reason: str = "") -> list[Output]:
+        """The learner journalled a record (or refused it for good: then it is not resent)."""
         if robot == self.settings.robot and self.unacked.pop(int(sequence), None) is not None:
+            if rejected:
+                log.error("%s: the learner refused interaction #%d for good (%s); it is not resent",
+                          robot, int(sequence), reason or "no reason given")
             self._checkpoint()
         return self._flush()
 

@@ -12,7 +12,6 @@ playmates.behaviour (docs/behaviour.md); this file only converts messages.
 
 from __future__ import annotations
 
-import logging
 import math
 import os
 from pathlib import Path
@@ -69,6 +68,7 @@ from playmates.perception import PerceptionError
 from playmates.perception.camera import load_camera
 from playmates.strategies import STRATEGIES
 from playmates.switching import SWITCHERS, make_strategy
+from playmates_ros.logs import core_logs_to
 from playmates_ros.qos import EVENTS, MODEL, RECORDS, SENSOR, STATE
 from playmates_ros.records import msg_from_record, record_from_msg
 from playmates_ros.spin import run
@@ -105,24 +105,6 @@ def _angle(value: float) -> float | None:
     """A neck angle parameter; NaN leaves the neck where it is."""
     value = float(value)
     return None if math.isnan(value) else value
-
-
-class _ToNodeLogger(logging.Handler):
-    """Send the core's log records to the node's logger, so they reach /rosout and the console."""
-
-    def __init__(self, node: Node) -> None:
-        super().__init__()
-        self.node = node
-
-    def emit(self, record: logging.LogRecord) -> None:
-        logger = self.node.get_logger()
-        message = record.getMessage()
-        if record.levelno >= logging.ERROR:
-            logger.error(message)
-        elif record.levelno >= logging.WARNING:
-            logger.warning(message)
-        else:
-            logger.info(message)
 
 
 class BehaviourNode(Node):
@@ -201,10 +183,7 @@ class BehaviourNode(Node):
             raise SystemExit(f"behaviour: {exc}") from None
         self.role = role
 
-        core_log = logging.getLogger("playmates.behaviour")
-        core_log.setLevel(logging.INFO)
-        core_log.propagate = False
-        core_log.addHandler(_ToNodeLogger(self))
+        core_logs_to(self, "playmates.behaviour")
 
         self.cmd_vel = self.create_publisher(Twist, "cmd_vel", EVENTS)
         self.arm = self.create_publisher(ArmAction, "arm/action", EVENTS)
@@ -292,7 +271,7 @@ class BehaviourNode(Node):
         if not self.started:
             self._early.append(("ack", msg))
             return
-        self.publish(self.fsm.on_ack(msg.robot, int(msg.sequence), self.now()))
+        self.publish(self.fsm.on_ack(msg.robot, int(msg.sequence), self.now(), bool(msg.rejected), msg.reason))
 
     def feed(self, method: str, event: Any) -> None:
         if not self.started:
@@ -309,11 +288,17 @@ class BehaviourNode(Node):
             if now <= 0.0:
                 return  # sim time not running yet
             self.started = True
-            self.publish(self.fsm.start(now))
+            try:
+                self.publish(self.fsm.start(now))
+            except BehaviourError as exc:
+                # A damaged or foreign session file: one line and status 2 (playmates_ros.spin), so
+                # it is not respawned into a fresh session behind the user's back.
+                raise SystemExit(f"behaviour: {exc}") from None
             early, self._early = self._early, []
             for method, event in early:
                 if method == "ack":
-                    self.publish(self.fsm.on_ack(event.robot, int(event.sequence), now))
+                    self.publish(self.fsm.on_ack(event.robot, int(event.sequence), now, bool(event.rejected),
+                                                 event.reason))
                 elif method != "on_blobs":  # a frame from before the start is not fresh
                     self.feed(method, event)
         self.publish(self.fsm.tick(now))

@@ -2,7 +2,12 @@
 
 Each record on ``interactions`` is journalled (fsync'ed) before it is acknowledged on
 ``interactions/ack``, so a restart resumes with every acknowledged interaction and a record
-sent again is not counted twice. The SVM of the learning core is trained in batch after every
+sent again is not counted twice. A record the journal refuses for good (malformed, another
+robot's, outside the physical domain, in conflict with a journalled one: playmates.journal's
+RecordRejected) is answered with an ack marked ``rejected`` and the reason, so the behaviour does
+not resend it forever; it is logged once per sequence and kept aside in ``<journal>.rejected``.
+When the disk fails, nothing is acknowledged and the record is resent. What the journal set aside
+when it was opened is logged at start-up. The SVM of the learning core is trained in batch after every
 ``batch`` interactions (8 in the physical experiment) and on ``learner/train``; after each
 training the node publishes ``learner/model``, ``learner/predictions`` for every object-action
 pair and ``learner/decision``, the answer to "make a sound".
@@ -14,6 +19,7 @@ report only, never for training or decisions.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from pathlib import Path
@@ -39,9 +45,10 @@ from playmates.domain import (
     physical_domain,
     physical_environment,
 )
-from playmates.journal import InteractionJournal, JournalError
+from playmates.journal import InteractionJournal, JournalError, RecordRejected
 from playmates.learner import CLASSIFIERS, Learner
 from playmates.metrics import evaluate
+from playmates_ros.logs import core_logs_to
 from playmates_ros.qos import MODEL, RECORDS
 from playmates_ros.records import record_from_msg
 from playmates_ros.spin import run
@@ -84,10 +91,13 @@ class LearnerNode(Node):
             kept = Path(journal).with_name(f"{Path(journal).name}.{time.strftime('%Y%m%d-%H%M%S')}")
             Path(journal).rename(kept)
             self.get_logger().info(f"fresh session: the previous journal is kept as {kept}")
+        # What the journal sets aside on opening (each named by sequence) and mends is said here.
+        core_logs_to(self, "playmates.journal", logging.WARNING)
         try:
-            self.journal = InteractionJournal(journal, robot=robot)
+            self.journal = InteractionJournal(journal, robot=robot, domain=self.domain)
         except JournalError as exc:
             raise SystemExit(f"learner: {exc}") from None
+        self._refused: dict[tuple[str, int], int] = {}  # (robot, sequence) -> times refused
 
         self.ack_pub = self.create_publisher(InteractionAck, "interactions/ack", RECORDS)
         self.model_pub = self.create_publisher(ModelState, "learner/model", MODEL)
@@ -127,19 +137,15 @@ class LearnerNode(Node):
 
     def on_interaction(self, msg: Any) -> None:
         record = record_from_msg(msg)
-        if record["robot"] != self.robot:
-            self.get_logger().warning(
-                f"ignored an interaction of {record['robot']!r} on this learner's topic: the "
-                "learner trains on its own robot's interactions only")
-            return
         try:
             new = self.journal.append(record)
+        except RecordRejected as exc:
+            self._refuse(msg, record, exc)
+            return
         except JournalError as exc:
             self.get_logger().error(f"not acknowledged, will be resent: {exc}")
             return
-        ack = InteractionAck(robot=record["robot"], sequence=record["sequence"])
-        ack.header.stamp = self.get_clock().now().to_msg()
-        self.ack_pub.publish(ack)
+        self._ack(msg)
         if not new:
             return
         added = self._add(record)
@@ -149,6 +155,25 @@ class LearnerNode(Node):
             f"-> {'sound' if record['sound'] else 'silence'} ({count} in the training set)")
         if added and count % self.batch == 0:
             self.train(f"batch of {self.batch}")
+
+    def _ack(self, msg: Any, reason: str | None = None) -> None:
+        ack = InteractionAck(robot=msg.robot, sequence=msg.sequence, rejected=reason is not None,
+                             reason=reason or "")
+        ack.header.stamp = self.get_clock().now().to_msg()
+        self.ack_pub.publish(ack)
+
+    def _refuse(self, msg: Any, record: dict[str, Any], exc: RecordRejected) -> None:
+        """Answer a record refused for good as rejected; log it once per (robot, sequence)."""
+        key = (str(msg.robot), int(msg.sequence))
+        times = self._refused.get(key, 0)
+        if times == 0:
+            if len(self._refused) >= 10000:  # a flood of distinct hostile sequences
+                self._refused.clear()
+            self.get_logger().error(f"{exc}; answered as rejected, so it is not resent")
+        self._refused[key] = times + 1
+        if record["robot"] != self.robot:
+            return  # another robot's record: not this learner's to answer
+        self._ack(msg, exc.rejection.reason)
 
     def on_ground_truth(self, msg: Any) -> None:
         try:

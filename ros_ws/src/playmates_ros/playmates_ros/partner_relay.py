@@ -2,7 +2,10 @@
 
 Subscribes to the partner robot's ``/<partner>/interactions`` (across hosts, over DDS) and
 publishes each accepted record once, in sequence order, on this robot's ``partner/observation``.
-Gaps that outlive ``gap_timeout`` are logged and counted on /diagnostics.
+Gaps that outlive ``gap_timeout`` are logged and counted on /diagnostics, with what was refused
+(``rejected``; of those ``far_future``: too far ahead of the window, ``conflicts``: another
+record under a taken sequence, ``late``: after its gap was reported), ``resyncs`` of the window,
+``pending`` records waiting for an earlier one and ``held_ahead`` records held aside.
 """
 
 from __future__ import annotations
@@ -80,8 +83,10 @@ class PartnerRelayNode(Node):
             values=[KeyValue(key=k, value=str(v)) for k, v in (
                 ("accepted", stats.accepted), ("released", stats.released),
                 ("duplicates", stats.duplicates), ("reordered", stats.reordered),
-                ("rejected", stats.rejected), ("gaps", len(stats.gaps)),
-                ("pending", self.relay.pending))],
+                ("rejected", stats.rejected), ("far_future", stats.far_future),
+                ("conflicts", stats.conflicts), ("late", stats.late), ("resyncs", stats.resyncs),
+                ("gaps", len(stats.gaps)), ("pending", self.relay.pending),
+                ("held_ahead", self.relay.held_ahead))],
         )
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()

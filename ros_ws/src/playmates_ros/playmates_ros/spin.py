@@ -5,14 +5,20 @@ spin (or KeyboardInterrupt before it starts), so a node stops with one log line 
 traceback, and its ``destroy_node`` (journals, ports) runs in every case. Bad ROS arguments (a
 params file that is not valid YAML, ``-p rate:=fast`` for a number) end the node with one line
 naming the argument instead of rcl's traceback: exit status 2, as for any bad command line.
+So does a node that refuses its configuration by raising ``SystemExit("<node>: <why>")`` (a
+strategy that does not exist, a damaged session file, an unwritable journal), in its
+constructor or in a callback: the message is printed as one line and the status is 2, which the
+launcher reads as "not worth respawning" (playmates.launch.supervisor).
 """
 
 from __future__ import annotations
 
+import re
 import sys
 from collections.abc import Callable
 
 import rclpy
+import rclpy.logging
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import (
     InvalidParameterTypeException,
@@ -34,15 +40,25 @@ def _name() -> str:
     return (spec.name if spec is not None else sys.argv[0]).rsplit(".", 1)[-1]
 
 
+def _one_line(exc: BaseException) -> str:
+    """rcl's message without its source locations (``, at /project/src/parse.c:841``) and newlines."""
+    text = re.sub(r",?\s*at /\S+:\d+", "", str(exc))
+    return " ".join(text.split()).rstrip(".")
+
+
 def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Run one node in this process; the exit status is 0 on a clean stop."""
+    # rcl logs its own "Failed to parse global arguments" before raising; the line below says it.
+    rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.FATAL)
     try:
         rclpy.init(args=sys.argv if args is None else args)
     except RCLError as exc:  # rcl parses --ros-args: -p, -r, --params-file
-        print(f"{_name()}: error: its ROS arguments are wrong: {exc}. Check the -p name:=value "
+        print(f"{_name()}: error: its ROS arguments are wrong: {_one_line(exc)}. Check the -p name:=value "
               "overrides and that --params-file names a readable ROS 2 params file "
               "(<node>: ros__parameters: ...).", file=sys.stderr)
         return BAD_ARGUMENTS
+    finally:
+        rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.UNSET)
     node = None
     # Made before the node: a signal during start-up shuts the context down, after which no
     # executor can be made, and spin() of this one then simply returns.
@@ -58,6 +74,11 @@ def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
             raise  # a real failure; with the context shut down it is the signal's doing
     except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
         print(f"{_name()}: error: {exc}; fix the parameter (-p name:=value or the params file)", file=sys.stderr)
+        return BAD_ARGUMENTS
+    except SystemExit as exc:
+        if not isinstance(exc.code, str):
+            raise
+        print(exc.code if exc.code.startswith(f"{_name()}:") else f"{_name()}: {exc.code}", file=sys.stderr)
         return BAD_ARGUMENTS
     finally:
         if node is not None:
