@@ -63,7 +63,9 @@ def inputs_digest() -> str:
     digest = hashlib.sha256()
     files = [Path(__file__).resolve()]
     for pkg in package_dirs():
-        files += sorted(p for p in pkg.rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+        # os.walk with followlinks: the package's msg/ is a link to msg_defs/, which rglob skips.
+        files += sorted(Path(top) / name for top, dirs, names in os.walk(pkg, followlinks=True)
+                        if "__pycache__" not in Path(top).parts for name in names)
     for path in files:
         digest.update(str(path.relative_to(ROOT)).encode())
         digest.update(path.read_bytes())
