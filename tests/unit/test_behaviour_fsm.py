@@ -264,6 +264,20 @@ def test_unacknowledged_records_are_republished_until_the_learner_acknowledges()
     assert not any(isinstance(o, InteractionOut) for o in rig.outputs[before:])
 
 
+def test_a_record_the_learner_refused_for_good_is_not_resent_and_is_named(caplog):
+    rig = make_rig(learner_role(), budget=1, ack_resend=1.0)
+    rig.start()
+    rig.run_until(finished(rig))
+    rig.feed(rig.fsm.on_ack("jimmy", 1, rig.now, True, "'sound' must be true or false"))
+    assert not rig.fsm.unacked
+    before = len(rig.outputs)
+    for _ in range(60):  # 3 s, three resend periods
+        rig.step()
+    assert not any(isinstance(o, InteractionOut) for o in rig.outputs[before:])
+    assert "the learner refused interaction #1 for good ('sound' must be true or false); it is not resent" \
+        in caplog.text
+
+
 def test_bad_settings_are_named():
     role = learner_role()
     with pytest.raises(BehaviourError, match="budget"):
