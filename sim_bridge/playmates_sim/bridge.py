@@ -146,11 +146,12 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
     # so the physics and rendering loop must hand the GIL over much sooner.
     sys.setswitchinterval(GIL_SWITCH_INTERVAL)
     sim = Simulation(options, faults)
-    sim.start()
-    rclpy.init()
     node = None
     stop = threading.Event()
     try:
+        # Inside the try: a Ctrl-C or SIGTERM during start-up still removes the links and the lock.
+        sim.start()
+        rclpy.init()
         node = SimBridgeNode(sim)
         for robot, (pty, link) in sim.ports().items():
             announce(f"{robot}: servo port {link} -> {pty}")
@@ -182,7 +183,7 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
                 meter.reset(sim.clock.now_ns)
                 report_at = time.perf_counter() + 10.0
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        announce(f"sim: stopped by a signal at sim time {sim.clock.now:.1f} s; servo links removed")
     finally:
         stop.set()
         sim.close()

@@ -6,10 +6,17 @@ the world, its camera and its microphone; and one sim clock. :meth:`Simulation.s
 one clock step and returns what became due (camera frames, audio blocks, outcomes, and whether
 /clock should be published); the bridge node (playmates_sim.bridge) publishes it, the tests
 and the benchmark can drive it directly.
+
+One simulation holds its link folder: :class:`LinkDirLock` (an ``flock`` on
+``<link_dir>/.lock``, which the kernel releases when the process dies, however it dies) makes a
+second simulation on the same folder refuse to start instead of replacing the first one's links
+and deleting them when it stops.
 """
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import logging
 import math
 import os
@@ -31,6 +38,60 @@ from playmates_sim.world import Outcome, World
 log = logging.getLogger("playmates_sim")
 
 DEFAULT_LINK_DIR = Path(os.environ.get("PLAYMATES_SIM_DIR", "/tmp/playmates-sim"))
+
+
+class LinkDirLock:
+    """The exclusive hold of one simulation on its link folder (``<link_dir>/.lock``)."""
+
+    NAME = ".lock"
+
+    def __init__(self, link_dir: Path | str) -> None:
+        self.path = Path(link_dir) / self.NAME
+        self._fd: int | None = None
+
+    def acquire(self) -> None:
+        """Hold the folder, or raise SimError naming the simulation that holds it."""
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise SimError(f"cannot create the servo link folder {self.path.parent}: {exc.strerror}; "
+                           "pass another --link-dir") from exc
+        while True:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                holder = os.pread(fd, 64, 0).decode("ascii", "replace").strip() or "?"
+                os.close(fd)
+                if exc.errno not in (errno.EWOULDBLOCK, errno.EAGAIN):
+                    raise SimError(f"cannot lock the servo link folder {self.path.parent}: {exc.strerror}") from exc
+                raise SimError(
+                    f"the servo link folder {self.path.parent} is in use by another running simulation "
+                    f"(pid {holder}): its dynamixel nodes talk through the links there. Give this one "
+                    "its own folder with --link-dir (sim_dir:=... for a launched graph), or stop the "
+                    "other one first") from None
+            # The holder before us may have removed the file between our open and our lock.
+            try:
+                same = os.stat(self.path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                break
+            os.close(fd)
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._fd = fd
+
+    def release(self) -> None:
+        """Let the folder go (and remove the lock file, while still holding it)."""
+        if self._fd is None:
+            return
+        try:
+            self.path.unlink(missing_ok=True)
+        except OSError:
+            pass
+        os.close(self._fd)
+        self._fd = None
 
 
 def port_link(robot: str, link_dir: Path | str = DEFAULT_LINK_DIR) -> Path:
@@ -116,6 +177,7 @@ class Simulation:
         self.cameras: dict[str, VirtualCamera] = {}
         self.microphones: dict[str, VirtualMicrophone] = {}
         self.buses: dict[str, object] = {}
+        self.lock = LinkDirLock(options.link_dir)
         self._next_clock_ns = 0
         self._clock_period_ns = int(round(options.clock_period * 1e9))
         self._servo_faults: list[Fault] = [f for f in self.faults.faults if f.kind in SERVO_KINDS]
@@ -133,6 +195,15 @@ class Simulation:
 
         o = self.options
         audio = audio_settings() if o.audio else {}
+        self.lock.acquire()
+        try:
+            self._start(o, audio, VirtualBus)
+        except BaseException:
+            self.close()
+            raise
+        self._started = True
+
+    def _start(self, o: SimOptions, audio: dict, VirtualBus) -> None:  # noqa: N803 - the class, imported late
         for i, robot in enumerate(o.robots):
             link = port_link(robot, o.link_dir)
             try:
@@ -168,7 +239,6 @@ class Simulation:
             self.render_worker = RenderWorker(specs, self.world.objects)
             if not self.render_worker.wait_ready(60.0):
                 raise SimError("the camera render worker did not start within 60 s (is the machine overloaded?)")
-        self._started = True
 
     def placement(self, robot: str, where) -> Pose:
         """A start pose: (x, y, yaw) as given, or facing an object from a distance in front of it."""
@@ -198,14 +268,21 @@ class Simulation:
         if self.render_worker is not None:
             self.render_worker.close()
             self.render_worker = None
-        for robot, bus in self.buses.items():
-            try:
-                bus.close()
-            finally:
-                link = port_link(robot, self.options.link_dir)
-                if link.is_symlink() and os.readlink(link) == bus.path:
-                    link.unlink()
-        self.buses.clear()
+        try:
+            for robot, bus in self.buses.items():
+                try:
+                    bus.close()
+                finally:
+                    link = port_link(robot, self.options.link_dir)
+                    if link.is_symlink() and os.readlink(link) == bus.path:
+                        link.unlink()
+                    try:
+                        link.parent.rmdir()  # only when empty: nothing of anyone else's goes
+                    except OSError:
+                        pass
+            self.buses.clear()
+        finally:
+            self.lock.release()
 
     def __enter__(self) -> Simulation:
         if not self._started:
