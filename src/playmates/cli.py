@@ -55,7 +55,12 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+#: The signal that interrupted the program (what the one line at the end names).
+_received: list[int] = []
+
+
 def _interrupt(signum: int, frame: FrameType | None) -> None:
+    _received.append(signum)
     raise KeyboardInterrupt
 
 
@@ -63,29 +68,34 @@ def stop_on_sigterm() -> None:
     """Make SIGTERM (what a CI runner, ``timeout`` or systemd sends) stop this program as Ctrl-C does."""
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
         signal.signal(signal.SIGTERM, _interrupt)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _interrupt)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the ``playmates`` command line; return the process exit status.
 
     Run as the program (no ``argv``), SIGTERM stops a command as Ctrl-C does: every command
-    cleans up, stops what it started and exits 130. A caller of ``main([...])`` keeps its own
-    signal handling.
+    cleans up, stops what it started and exits 130, with one line saying so. A caller of
+    ``main([...])`` keeps its own signal handling.
     """
     if argv is None:
         stop_on_sigterm()
     words = sys.argv[1:] if argv is None else argv
-    parser = build_parser(words[0] if words else None)
-    args = parser.parse_args(words)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
     try:
+        parser = build_parser(words[0] if words else None)
+        args = parser.parse_args(words)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
         return int(args.func(args) or 0)
     except PlaymatesError as exc:
         print(f"playmates: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        name = {signal.SIGTERM: "SIGTERM"}.get(_received[0] if _received else signal.SIGINT, "Ctrl-C")
+        command = " ".join(["playmates", *words[:1]])
+        print(f"{command}: stopped by {name}; everything it started is stopped", file=sys.stderr)
         return 130
 
 

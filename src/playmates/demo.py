@@ -15,7 +15,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from playmates.session import SessionConfig, SessionError, action_text, run_session
+from playmates.session import SessionConfig, action_text, run_session
 
 DEFAULTS = SessionConfig(setting="act3-obj50", strategy="blind-mimicking", budget=8, rtf=1.5)
 
@@ -54,9 +54,9 @@ def main(args: argparse.Namespace) -> int:
     config = SessionConfig(
         setting=args.setting, strategy=args.strategy, partner_behaviour=args.partner_behaviour,
         budget=args.budget, seed=args.seed, rtf=args.rtf, domain_id=args.domain_id,
-        state_dir=args.state_dir or tempfile.mkdtemp(prefix="playmates-demo-"), timeout=args.timeout)
-    if config.budget < 1:
-        raise SessionError(f"--budget must be at least 1, got {config.budget}")
+        state_dir=args.state_dir, timeout=args.timeout)
+    config.check()  # bad names and numbers are refused before anything starts
+    config.state_dir = config.state_dir or tempfile.mkdtemp(prefix="playmates-demo-")
     print(f"playmates demo: Jimmy ({config.strategy}) learns from Jenny ({config.partner_behaviour}) "
           f"in setting {config.setting}, {config.budget} interactions each, simulated hardware at "
           f"{config.rtf:g}x real time")

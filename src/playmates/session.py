@@ -6,12 +6,22 @@ as a child process, watch the robots' topics from this process over DDS, and sto
 the learner's behaviour is done and its final model is out. What the session learned is read
 from the learner's own topics (``learner/model`` carries recall, accuracy and correct decisions
 against the world's ground truth), never computed here.
+
+Before anything starts, :meth:`SessionConfig.check` refuses names that do not exist (strategy,
+setting, partner behaviour) with the valid choices, and numbers that make no session. Each
+session links its servo ptys in a private folder of its own (unless ``sim_dir`` is given),
+removed at the end, so sessions at once never share them. When the graph stops by itself the
+error says why, with the failing node's last lines (the launcher's ``--status-file``), and a
+session stopped by Ctrl-C or SIGTERM stops the whole graph before it returns; the launcher is
+also told by the kernel to stop should this process die without a chance to (PR_SET_PDEATHSIG).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -40,6 +50,7 @@ from std_msgs.msg import Empty
 
 from playmates.errors import PlaymatesError
 from playmates.launch.dds import local_environment
+from playmates.launch.supervisor import pdeathsig
 
 
 class SessionError(PlaymatesError):
@@ -64,13 +75,65 @@ class SessionConfig:
     state_dir: str = ""
     fresh: bool = False        # state_dir is new for every session unless given
     hand_over: str = "outcome"  # when the turn passes on (behaviour parameter hand_over)
-    sim_dir: str = "/tmp/playmates-sim"  # the servo pty links; sessions running at once need their own
+    sim_dir: str = ""          # the servo pty links; "": a private folder, removed at the end
     sim_args: str = ""
     domain_id: int | None = None
     log_path: str = ""
     timeout: float = 900.0
     record: str = ""           # bag directory: record RECORD_TOPICS of the session there
 
+
+    def check(self) -> None:
+        """Raise SessionError naming every argument that makes no session, with the valid choices."""
+        from playmates_sim.settings import list_settings
+
+        from playmates.behaviour.fsm import HAND_OVER
+        from playmates.partner import PARTNERS
+        from playmates.strategies import STRATEGIES
+        from playmates.switching import SWITCHERS
+
+        problems = []
+        strategies = (*STRATEGIES, *SWITCHERS)
+        if self.strategy not in strategies:
+            problems.append(f"--strategy {self.strategy!r} does not exist; the strategies (Table 6, and the "
+                            f"switching learners): {', '.join(strategies)}")
+        if self.partner_behaviour not in PARTNERS:
+            problems.append(f"--partner-behaviour {self.partner_behaviour!r} does not exist; the partner "
+                            f"behaviours (Table 7, and goal-only): {', '.join(PARTNERS)}")
+        settings = [name for name, _ in list_settings()]
+        if self.setting not in settings and not (self.setting.endswith((".yaml", ".yml"))
+                                                 and Path(self.setting).is_file()):
+            problems.append(f"--setting {self.setting!r} does not exist; the settings (sim_bridge/worlds/): "
+                            f"{', '.join(settings)}, or a setting file (.yaml)")
+        if self.hand_over not in HAND_OVER:
+            problems.append(f"hand_over {self.hand_over!r} is one of {', '.join(HAND_OVER)}")
+
+        def whole(name: str, value: object, low: int, high: int | None = None) -> None:
+            if isinstance(value, bool) or not isinstance(value, int) or value < low or (high is not None and value > high):
+                span = f"{low}..{high}" if high is not None else f"at least {low}"
+                problems.append(f"{name} must be a whole number {span}, got {value!r}")
+
+        def positive(name: str, value: object, what: str, high: float = math.inf) -> None:
+            if (isinstance(value, bool) or not isinstance(value, (int, float))
+                    or not (math.isfinite(value) and 0 < value <= high)):
+                limit = f" up to {high:g}" if math.isfinite(high) else ""
+                problems.append(f"{name} must be a positive number{limit} ({what}), got {value!r}")
+
+        whole("--budget", self.budget, 1)
+        whole("batch", self.batch, 1)
+        whole("--seed", self.seed, 0, 2**32 - 1)
+        if self.domain_id is not None:
+            whole("--domain-id", self.domain_id, 0, 232)
+        positive("--rtf", self.rtf, "sim seconds per wall second, e.g. 1.5", 1000.0)
+        positive("fps", self.fps, "camera frames per sim second", 120.0)
+        positive("--timeout", self.timeout, "seconds before the session gives up")
+        width, sep, height = self.camera_size.lower().partition("x")
+        if not (sep and width.isdigit() and height.isdigit() and 16 <= int(width) <= 4096 and 16 <= int(height) <= 4096):
+            problems.append(f"camera size {self.camera_size!r} is not WIDTHxHEIGHT (16..4096 each), e.g. 320x240")
+        if not self.learner or not self.partner or self.learner == self.partner:
+            problems.append(f"the learner and the partner must be two robots, got {self.learner!r} and {self.partner!r}")
+        if problems:
+            raise SessionError("nothing was started: " + "; ".join(problems))
 
     def graph_arguments(self) -> list[str]:
         return [
@@ -214,52 +277,96 @@ class _Observer:
 
 
 def _stop(proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
+    """Stop the launcher (or the recorder) with SIGTERM, SIGKILL after ``timeout``.
+
+    SIGTERM, not SIGINT: the launcher stops its graph on either, and one still starting up (its
+    interpreter importing) then ends quietly instead of with a KeyboardInterrupt traceback.
+    Another Ctrl-C or SIGTERM meanwhile does not abandon it: the launcher is told to hurry (it
+    escalates to its next signal) and waited for all the same.
+    """
     if proc.poll() is not None:
         return
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signal.SIGTERM)
+    deadline = time.monotonic() + timeout
+    while proc.poll() is None:
+        try:
+            proc.wait(max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        except KeyboardInterrupt:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+
+
+def _graph_stopped(proc: subprocess.Popen[bytes], status_file: Path, log_path: Path) -> SessionError:
+    """The error for a graph that ended by itself: the launcher's reason and the failing nodes' last lines."""
     try:
-        proc.wait(timeout)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
+        status = json.loads(status_file.read_text())
+    except (OSError, ValueError):
+        status = {}
+    reason = status.get("reason") if isinstance(status, dict) else None
+    failed = status.get("failed", []) if isinstance(status, dict) else []
+    text = f"the graph stopped by itself (exit code {proc.returncode})"
+    if reason:
+        text += f": {reason}"
+    for failure in failed if isinstance(failed, list) else []:
+        lines = "".join(f"\n    {line}" for line in failure.get("last_lines", []))
+        text += f"\n  {failure.get('label')}: {failure.get('why')}" + (f"; its last lines:{lines}" if lines else "")
+    return SessionError(f"{text}\n  the whole log: {log_path}")
 
 
 def run_session(config: SessionConfig, on_event: Event | None = None) -> SessionResult:
-    """Start the sim graph, watch it until the learner is done and trained, stop it."""
+    """Check the configuration, start the sim graph, watch it until the learner is done and trained, stop it."""
     on_event = on_event or (lambda _kind, _data: None)
+    config.check()
     if not config.state_dir:
         config.state_dir = tempfile.mkdtemp(prefix="playmates-session-")
     if config.domain_id is None:
         config.domain_id = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
     log_path = Path(config.log_path or Path(config.state_dir) / "launch.log")
     log_path.parent.mkdir(parents=True, exist_ok=True)
+    # What this session alone uses and nobody keeps: the servo links (unless given) and the
+    # launcher's status; removed at the end.
+    private = Path(tempfile.mkdtemp(prefix="playmates-run-"))
+    try:
+        if not config.sim_dir:
+            config.sim_dir = str(private / "sim")
+        return _run(config, on_event, log_path, private / "launch-status.json")
+    finally:
+        shutil.rmtree(private, ignore_errors=True)
+        if config.sim_dir.startswith(str(private)):
+            config.sim_dir = ""
+
+
+def _run(config: SessionConfig, on_event: Event, log_path: Path, status_file: Path) -> SessionResult:
     # This process must speak the same DDS as the graph: loopback only, same domain.
     os.environ.update(local_environment(config.domain_id))
     argv = [sys.executable, "-m", "playmates.cli", "launch", "sim", "--local",
-            "--domain-id", str(config.domain_id), *config.graph_arguments()]
+            "--domain-id", str(config.domain_id), "--status-file", str(status_file), *config.graph_arguments()]
     started = time.monotonic()
     observer = _Observer(config, on_event)
     recorder = None
-    with open(log_path, "ab") as log:
-        if config.record:
-            topics = [f"/{robot}/{topic}" for robot in (config.learner, config.partner)
-                      for topic in RECORD_TOPICS]
-            topics += ["/turn", "/sim/ground_truth/objects", "/sim/ground_truth/outcomes"]
-            recorder = subprocess.Popen(
-                [sys.executable, "-m", "playmates.cli", "bag", "record", "-o", config.record, *topics],
-                stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True)
-        proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                start_new_session=True)
+    proc = None
     completed = False
     try:
+        with open(log_path, "ab") as log:
+            if config.record:
+                topics = [f"/{robot}/{topic}" for robot in (config.learner, config.partner)
+                          for topic in RECORD_TOPICS]
+                topics += ["/turn", "/sim/ground_truth/objects", "/sim/ground_truth/outcomes"]
+                recorder = subprocess.Popen(
+                    [sys.executable, "-m", "playmates.cli", "bag", "record", "-o", config.record, *topics],
+                    stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, start_new_session=True,
+                    preexec_fn=pdeathsig())
+            proc = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                    start_new_session=True, preexec_fn=pdeathsig())
         trained_for = -1
         while True:
             observer.spin(0.2)
             if proc.poll() is not None:
-                raise SessionError(f"the graph stopped by itself (exit code {proc.returncode}); "
-                                   f"see {log_path}")
+                raise _graph_stopped(proc, status_file, log_path)
             if time.monotonic() - started > config.timeout:
-                raise SessionError(f"the session did not finish within {config.timeout:.0f} s; see {log_path}")
+                raise SessionError(f"the session did not finish within {config.timeout:g} s; see {log_path}")
             state = observer.states.get(config.learner)
             if state == "failed" or observer.states.get(config.partner) == "failed":
                 break  # the learner cannot go on without its partner's turns
@@ -273,18 +380,23 @@ def run_session(config: SessionConfig, on_event: Event | None = None) -> Session
                     observer.train.publish(Empty())
                     trained_for = count
     finally:
-        _stop(proc)
-        if recorder is not None:
-            observer.spin(1.0)  # the recorder's last messages
-            _stop(recorder)
-        result = SessionResult(
-            config=config, completed=completed,
-            interactions=[observer.interactions[k] for k in sorted(observer.interactions)],
-            demonstrations=[observer.demonstrations[k] for k in sorted(observer.demonstrations)],
-            model=dict(observer.model), decision=dict(observer.decision),
-            failures=list(observer.failures), saliencies=list(observer.saliencies),
-            outcomes=list(observer.outcomes),
-            wall_time=time.monotonic() - started, log_path=str(log_path),
-            sim_time=observer.last_stamp - observer.first_stamp if observer.first_stamp is not None else 0.0)
-        observer.close()
-    return result
+        try:
+            if proc is not None:
+                _stop(proc)
+            if recorder is not None:
+                try:
+                    observer.spin(1.0)  # the recorder's last messages
+                except KeyboardInterrupt:
+                    pass
+                _stop(recorder)
+        finally:
+            observer.close()
+    return SessionResult(
+        config=config, completed=completed,
+        interactions=[observer.interactions[k] for k in sorted(observer.interactions)],
+        demonstrations=[observer.demonstrations[k] for k in sorted(observer.demonstrations)],
+        model=dict(observer.model), decision=dict(observer.decision),
+        failures=list(observer.failures), saliencies=list(observer.saliencies),
+        outcomes=list(observer.outcomes),
+        wall_time=time.monotonic() - started, log_path=str(log_path),
+        sim_time=observer.last_stamp - observer.first_stamp if observer.first_stamp is not None else 0.0)

@@ -50,6 +50,38 @@ def test_every_row_has_a_status_and_its_tests_exist():
             assert name in _test_functions(path), f"item {row['item']}: {file} has no {name}"
 
 
+def _subcommands() -> list[str]:
+    """Every leaf subcommand of ``playmates`` (``demo``, ``bag record``, ...), from its parser."""
+    import argparse
+
+    from playmates.cli import build_parser
+
+    out: list[str] = []
+
+    def walk(parser: argparse.ArgumentParser, words: list[str]) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, [*words, name])
+                return
+        out.append(" ".join(words))
+
+    walk(build_parser(), [])
+    return out
+
+
+def test_every_subcommand_has_a_bad_input_case_and_a_row():
+    from test_bad_input_commands import CASES
+
+    commands = _subcommands()
+    assert "demo" in commands and "bag record" in commands and "experiment fig6" in commands
+    missing = [c for c in commands if not CASES.get(c)]
+    assert not missing, f"no bad-input case in tests/unit/test_bad_input_commands.py for: {', '.join(missing)}"
+    rows_for = {row["item"] for row in rows() if row["item"].startswith("cli: ")}
+    unlisted = sorted({c.split()[0] for c in commands} - {r[len("cli: "):] for r in rows_for})
+    assert not unlisted, f"docs/faults.md has no 'cli: <command>' row for: {', '.join(unlisted)}"
+
+
 def test_every_item_of_issue_13_has_a_row():
     items = {row["item"] for row in rows()}
     missing = [n for n in ISSUE_ITEMS if n not in items]

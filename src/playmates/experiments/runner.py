@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 import multiprocessing as mp
 import os
+import signal
 import time
 
 from playmates.domain import STUDY_PERCENTAGES
@@ -23,6 +24,16 @@ BLOCK = 200  # repetitions per task: the per-step cost of numpy calls is paid on
 
 def default_processes() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+def _worker_signals() -> None:
+    """In a pool worker: Ctrl-C is the parent's to handle, and SIGTERM (the pool's terminate) just ends it.
+
+    Forked workers inherit the parent's handlers, which turn SIGTERM into KeyboardInterrupt; a
+    worker interrupted that way would print a traceback for a stop that is on purpose.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _cost(cond: Condition, n_reps: int) -> float:
@@ -62,7 +73,7 @@ def run(conditions: list[Condition], seed: int, reps: int, processes: int | None
                 bar.update()
         else:
             ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-            with ctx.Pool(processes) as pool:
+            with ctx.Pool(processes, initializer=_worker_signals) as pool:
                 for cond, res in pool.imap_unordered(_task, tasks):
                     parts.setdefault(cond, []).append(res)
                     bar.update()
@@ -80,7 +91,7 @@ def run_systematic(seed: int, processes: int | None = None) -> dict[tuple[str, s
     if processes == 1:
         return dict(map(_systematic_task, args))
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-    with ctx.Pool(processes) as pool:
+    with ctx.Pool(processes, initializer=_worker_signals) as pool:
         return dict(pool.map(_systematic_task, args))
 
 

@@ -175,7 +175,14 @@ def _render(args: argparse.Namespace) -> int:
         objects += [SceneObject(0.55, 0.25, "red", 0.05), SceneObject(0.5, -0.22, "yellow", 0.04),
                     SceneObject(0.6, 0.0, "purple", 0.03)]
         occluders.append(Occluder(0.65, -0.295, 0.02, 0.4))
+    # The simulated camera's ranges (playmates_sim.simulation.SimOptions.validate).
+    for name, value, low, high in (("--light", args.light, 0.0, 3.0), ("--gradient", args.gradient, 0.0, 1.0),
+                                   ("--noise", args.noise, 0.0, 80.0)):
+        if not low <= value <= high:
+            raise PerceptionError(f"{name} {value:g} is out of range; use {low:g} .. {high:g}")
     tilt = camera.neck_default if args.neck_tilt is None else args.neck_tilt
+    if not math.isfinite(tilt):
+        raise PerceptionError(f"--neck-tilt {tilt} is not a number of radians")
     frame = Renderer(camera).render(objects, CameraPose(0.0, 0.0, 0.0, tilt), Lighting(args.light, args.gradient),
                                     noise=args.noise, occluders=occluders, rng=np.random.default_rng(args.seed))
     args.out.parent.mkdir(parents=True, exist_ok=True)

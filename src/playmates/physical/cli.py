@@ -14,6 +14,7 @@ import json
 import math
 import multiprocessing
 import os
+import signal
 import statistics
 import tempfile
 import time
@@ -71,19 +72,52 @@ def register(sub: argparse._SubParsersAction) -> None:
     b.set_defaults(func=replay)
 
 
+def _wait_for_workers(pool: ProcessPoolExecutor, pids) -> None:  # noqa: ANN001
+    """Wait for the workers to end; another Ctrl-C meanwhile is passed on to them, not a reason to leave."""
+    while True:
+        try:
+            pool.shutdown(wait=True, cancel_futures=True)
+            return
+        except KeyboardInterrupt:
+            _interrupt_workers(pids)
+
+
 def _pct(values: list[float]) -> str:
     return "n/a" if not values else f"{100 * statistics.fmean(values):.0f}%"
 
 
 #: Which of the --jobs worker processes this is (1..N); 0 in the main process.
 _SLOT = 0
+#: In a worker: set by the main process when the table is interrupted (no session starts then).
+_STOPPING = None
+_IN_SESSION = False
 
 
-def _slot_init(counter) -> None:  # noqa: ANN001 - a multiprocessing.Value
-    global _SLOT
+def _slot_init(counter, pids, stopping) -> None:  # noqa: ANN001 - multiprocessing.Value, Array, Value
+    global _SLOT, _STOPPING
     with counter.get_lock():
         counter.value += 1
         _SLOT = counter.value
+        pids[_SLOT - 1] = os.getpid()
+    _STOPPING = stopping
+    # Ctrl-C stops a running session (which stops its graph); between sessions there is nothing
+    # to stop, and an idle worker interrupted would only print a traceback.
+    signal.signal(signal.SIGINT, _worker_interrupt)
+
+
+def _worker_interrupt(signum: int, frame: object) -> None:
+    if _IN_SESSION:
+        raise KeyboardInterrupt
+
+
+def _interrupt_workers(pids) -> None:  # noqa: ANN001 - a multiprocessing.Array
+    """Ctrl-C each worker, as a terminal would: its session stops its own graph, then it ends."""
+    for pid in list(pids):
+        if pid:
+            try:
+                os.kill(pid, signal.SIGINT)
+            except ProcessLookupError:
+                pass
 
 
 def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) -> dict[str, Any]:
@@ -91,17 +125,22 @@ def _one_run(setting: str, strategy: str, rep: int, args: argparse.Namespace) ->
     out = Path(args.out)
     domain = args.domain_id if args.domain_id is not None else int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
     # Sessions running at once must not hear each other nor share servo ptys.
+    # Each session links its servo ptys in a private folder of its own (SessionConfig.sim_dir).
     config = SessionConfig(setting=setting, strategy=strategy, budget=args.budget,
                            batch=args.budget, seed=args.seed + rep, rtf=args.rtf, domain_id=domain + _SLOT,
                            state_dir=tempfile.mkdtemp(prefix=f"table8-{setting}-{strategy}-{rep}-", dir=out))
-    if _SLOT:
-        config.sim_dir = f"/tmp/playmates-sim-{os.getpid()}"
     run: dict[str, Any] = {"setting": setting, "strategy": strategy, "rep": rep, "seed": config.seed,
                            "budget": args.budget, "rtf": args.rtf}
+    global _IN_SESSION
+    if _STOPPING is not None and _STOPPING.value:
+        raise SessionError("Table 8 was interrupted; this run was not started")
+    _IN_SESSION = True
     try:
         result = run_session(config)
     except SessionError as exc:
         return {**run, "completed": False, "recall": math.nan, "error": str(exc)}
+    finally:
+        _IN_SESSION = False
     env = physical_environment(setting)
     records = result.interactions + result.demonstrations
     faithful = sum(env.sounds(r["object_id"], action_text(r)) == r["sound"] for r in records)
@@ -174,10 +213,16 @@ def plan(settings: list[str], strategies: list[str], reps: int, seed: int, budge
 
 
 def table8(args: argparse.Namespace) -> int:
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     if args.jobs < 1:
         raise SessionError(f"--jobs {args.jobs}: give at least 1 session at a time")
+    if args.reps < 1:
+        raise SessionError(f"--reps {args.reps}: give at least 1 run per cell")
+    for setting in args.settings:  # every name and number, before the first session starts
+        for strategy in args.strategies:
+            SessionConfig(setting=setting, strategy=strategy, budget=args.budget, batch=max(args.budget, 1),
+                          seed=args.seed, rtf=args.rtf, domain_id=args.domain_id).check()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     runs = completed_runs(out / "table8.json") if args.resume else []
     cells = plan(args.settings, args.strategies, args.reps, args.seed, args.budget, runs)
     if runs:
@@ -200,13 +245,25 @@ def table8(args: argparse.Namespace) -> int:
             report(_one_run(setting, strategy, rep, args))
             bar.update()
     else:
-        counter = multiprocessing.get_context("spawn").Value("i", 0)
-        with ProcessPoolExecutor(args.jobs, mp_context=multiprocessing.get_context("spawn"),
-                                 initializer=_slot_init, initargs=(counter,)) as pool:
+        spawn = multiprocessing.get_context("spawn")
+        counter, pids, stopping = spawn.Value("i", 0), spawn.Array("i", args.jobs), spawn.Value("b", 0)
+        pool = ProcessPoolExecutor(args.jobs, mp_context=spawn, initializer=_slot_init,
+                                   initargs=(counter, pids, stopping))
+        try:
             futures = [pool.submit(_one_run, s, g, rep, args) for s, g, rep in cells]
             for future in as_completed(futures):
                 report(future.result())
                 bar.update()
+        except KeyboardInterrupt:
+            # SIGTERM (or Ctrl-C) reached this process alone: no new session starts, the running
+            # ones stop their graphs; the runs reported so far are saved already.
+            stopping.value = 1
+            pool.shutdown(wait=False, cancel_futures=True)
+            _interrupt_workers(pids)
+            _wait_for_workers(pool, pids)
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     bar.close()
     wall = time.monotonic() - started
     table = _save(out, runs, args, wall)
@@ -223,8 +280,9 @@ def record(args: argparse.Namespace) -> int:
     if Path(args.out).exists():
         raise SessionError(f"{args.out} exists; choose a new bag directory with --out")
     config = SessionConfig(setting=args.setting, strategy=args.strategy, budget=args.budget,
-                           batch=args.budget, seed=args.seed, rtf=args.rtf, domain_id=args.domain_id,
+                           batch=max(args.budget, 1), seed=args.seed, rtf=args.rtf, domain_id=args.domain_id,
                            record=args.out)
+    config.check()
     result = run_session(config)
     if not result.completed:
         print(f"session incomplete; see {result.log_path}")
@@ -236,6 +294,11 @@ def record(args: argparse.Namespace) -> int:
 
 def replay(args: argparse.Namespace) -> int:
     from playmates.physical.replay import replay_into_fresh_learner
+
+    if not (math.isfinite(args.rate) and args.rate > 0):
+        raise SessionError(f"--rate must be a positive playback speed factor, e.g. 5, got {args.rate}")
+    if not Path(args.bag).exists():
+        raise SessionError(f"bag {args.bag} does not exist; record one with `playmates physical record --out BAG`")
 
     outcome = replay_into_fresh_learner(Path(args.bag), robot=args.robot, rate=args.rate,
                                         domain_id=args.domain_id)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import os
+import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -28,6 +30,7 @@ from std_msgs.msg import Empty
 
 from playmates.bag.reader import BagReader
 from playmates.launch.dds import local_environment
+from playmates.launch.supervisor import pdeathsig
 from playmates.session import SessionError
 
 
@@ -53,6 +56,22 @@ class ReplayOutcome:
         return (f"replayed {self.interactions} interactions into a fresh learner: {verdict} "
                 f"({same} of {len(self.recorded)} predictions agree, "
                 f"{sum(v[0] for v in self.replayed.values())} pairs predicted to sound)")
+
+
+def _stop(proc: subprocess.Popen | None, timeout: float = 15.0) -> None:
+    """SIGTERM (a child still starting up ends quietly), SIGKILL after ``timeout``; another Ctrl-C
+    meanwhile does not leave it running."""
+    if proc is None or proc.poll() is not None:
+        return
+    proc.send_signal(signal.SIGTERM)
+    deadline = time.monotonic() + timeout
+    while proc.poll() is None:
+        try:
+            proc.wait(max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        except KeyboardInterrupt:
+            pass
 
 
 def _predictions(msg) -> dict[tuple[str, str], tuple[bool, float]]:
@@ -87,17 +106,16 @@ def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0
     executor.add_node(node)
     acks: set[int] = set()
     replayed: list = []
-    node.create_subscription(InteractionAck, f"/{robot}/interactions/ack", lambda m: acks.add(int(m.sequence)), RECORDS)
+    node.create_subscription(InteractionAck, f"/{robot}/interactions/ack",
+                             lambda m: None if m.rejected else acks.add(int(m.sequence)), RECORDS)
     node.create_subscription(Predictions, f"/{robot}/learner/predictions", replayed.append, MODEL)
     train = node.create_publisher(Empty, f"/{robot}/learner/train", reliable(10))
-    journal = Path(tempfile.mkdtemp(prefix="playmates-replay-")) / "journal.jsonl"
-    learner = subprocess.Popen(
-        [sys.executable, "-m", "playmates_ros.learner", "--ros-args", "-r", f"__ns:=/{robot}",
-         "-p", f"robot:={robot}", "-p", f"journal:={journal}", "-p", "batch:=1000000"],
-        stdin=subprocess.DEVNULL)
-    player = None
+    scratch = Path(tempfile.mkdtemp(prefix="playmates-replay-"))  # the fresh learner's journal; removed at the end
+    journal = scratch / "journal.jsonl"
+    learner = player = None
 
     def spin_until(predicate, what: str) -> None:
+        assert learner is not None
         deadline = time.monotonic() + timeout
         while not predicate():
             if time.monotonic() > deadline:
@@ -107,22 +125,25 @@ def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0
             executor.spin_once(timeout_sec=0.05)
 
     try:
+        # Both children are told by the kernel to stop should this process die without stopping them.
+        learner = subprocess.Popen(
+            [sys.executable, "-m", "playmates_ros.learner", "--ros-args", "-r", f"__ns:=/{robot}",
+             "-p", f"robot:={robot}", "-p", f"journal:={journal}", "-p", "batch:=1000000"],
+            stdin=subprocess.DEVNULL, preexec_fn=pdeathsig())
         spin_until(lambda: train.get_subscription_count() > 0, "the fresh learner")
         player = subprocess.Popen([sys.executable, "-m", "playmates.cli", "bag", "play", str(bag),
                                    "--rate", f"{rate:g}", "--topics", f"/{robot}/interactions"],
-                                  stdin=subprocess.DEVNULL)
+                                  stdin=subprocess.DEVNULL, preexec_fn=pdeathsig())
         spin_until(lambda: len(acks) >= count, f"{count} interactions acknowledged")
         train.publish(Empty())
         spin_until(lambda: bool(replayed) and len(replayed[-1].predictions) > 0, "the replayed model")
     finally:
-        for proc in (player, learner):
-            if proc is not None and proc.poll() is None:
-                proc.send_signal(2)
-                try:
-                    proc.wait(15)
-                except subprocess.TimeoutExpired:
-                    proc.kill()
-        node.destroy_node()
-        executor.shutdown(timeout_sec=1.0)
-        context.try_shutdown()
+        try:
+            for proc in (player, learner):
+                _stop(proc)
+        finally:
+            node.destroy_node()
+            executor.shutdown(timeout_sec=1.0)
+            context.try_shutdown()
+            shutil.rmtree(scratch, ignore_errors=True)
     return ReplayOutcome(count, recorded, _predictions(replayed[-1]))
