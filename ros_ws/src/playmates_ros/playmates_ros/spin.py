@@ -2,7 +2,8 @@
 
 rclpy's own signal handlers turn SIGINT and SIGTERM into ExternalShutdownException inside
 spin (or KeyboardInterrupt before it starts), so a node stops with one log line and no
-traceback, and its ``destroy_node`` (journals, ports) runs in every case. Bad ROS arguments (a
+traceback, and its ``destroy_node`` (journals, ports) runs in every case; a Ctrl-C that lands
+while rclpy converts a message (pybind11 turns the KeyboardInterrupt into a RuntimeError) too. Bad ROS arguments (a
 params file that is not valid YAML, ``-p rate:=fast`` for a number) end the node with one line
 naming the argument instead of rcl's traceback: exit status 2, as for any bad command line.
 So does a node that refuses its configuration by raising ``SystemExit("<node>: <why>")`` (a
@@ -14,6 +15,7 @@ launcher reads as "not worth respawning" (playmates.launch.supervisor).
 from __future__ import annotations
 
 import re
+import signal
 import sys
 from collections.abc import Callable
 
@@ -46,8 +48,20 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(text.split()).rstrip(".")
 
 
+#: Ctrl-Cs this process received (rclpy passes SIGINT on to Python's handler, which raises
+#: KeyboardInterrupt wherever the main thread is).
+_interrupted: list[int] = []
+
+
+def _on_sigint(signum: int, frame: object) -> None:
+    _interrupted.append(signum)
+    raise KeyboardInterrupt
+
+
 def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Run one node in this process; the exit status is 0 on a clean stop."""
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _on_sigint)  # before rclpy.init, which chains to it
     # rcl logs its own "Failed to parse global arguments" before raising; the line below says it.
     rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.FATAL)
     try:
@@ -69,9 +83,12 @@ def run(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
-        if rclpy.ok():
-            raise  # a real failure; with the context shut down it is the signal's doing
+    except (RCLError, RuntimeError):
+        # With the context shut down, or a Ctrl-C received, it is the signal's doing: a
+        # KeyboardInterrupt raised while rclpy converts a message arrives as pybind11's
+        # RuntimeError "Unable to convert call argument".
+        if rclpy.ok() and not _interrupted:
+            raise
     except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
         print(f"{_name()}: error: {exc}; fix the parameter (-p name:=value or the params file)", file=sys.stderr)
         return BAD_ARGUMENTS
