@@ -28,7 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                "  playmates demo                                  the default session\n"
                "  playmates demo --strategy stimulus-enhancement --setting act50-obj25\n"
                "  playmates demo --budget 4 --rtf 3               shorter and faster\n"
-               "The nodes' own log lines go to <state-dir>/launch.log.")
+               "The nodes' own log lines go to <state-dir>/launch.log. A name or number that makes no\n"
+               "session is refused before anything starts; a node that keeps dying stops the session with\n"
+               "its last lines; Ctrl-C or SIGTERM stops every process the demo started.")
     p.add_argument("--setting", default=DEFAULTS.setting,
                    help="the world's setting, Sect. 6.2 (default %(default)s; see playmates sim --list-settings)")
     p.add_argument("--strategy", default=DEFAULTS.strategy,
