@@ -93,10 +93,9 @@ class SessionConfig:
         from playmates.switching import SWITCHERS
 
         problems = []
-        strategies = (*STRATEGIES, *SWITCHERS)
-        if self.strategy not in strategies:
-            problems.append(f"--strategy {self.strategy!r} does not exist; the strategies (Table 6, and the "
-                            f"switching learners): {', '.join(strategies)}")
+        if self.strategy not in STRATEGIES and self.strategy not in SWITCHERS:
+            problems.append(f"--strategy {self.strategy!r} is neither a Table 6 strategy ({', '.join(STRATEGIES)}) "
+                            f"nor a switcher ({', '.join(SWITCHERS)})")
         if self.partner_behaviour not in PARTNERS:
             problems.append(f"--partner-behaviour {self.partner_behaviour!r} does not exist; the partner "
                             f"behaviours (Table 7, and goal-only): {', '.join(PARTNERS)}")

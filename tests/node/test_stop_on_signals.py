@@ -190,3 +190,13 @@ def test_an_interrupted_experiment_ends_with_one_line(tmp_path, signum):
     name = "SIGTERM" if signum == signal.SIGTERM else "Ctrl-C"
     assert experiment.lines[-1] == f"playmates experiment: stopped by {name}; everything it started is stopped"
     assert not any(line.startswith("Process ForkPoolWorker") for line in experiment.lines)
+
+
+@SIGNALS
+def test_view_playing_a_bag_stops_its_player(tmp_path, signum):
+    _interactions_bag(tmp_path / "bag")
+    view, marker = command("view", "--local", "--port", "0", "--play", str(tmp_path / "bag"), "--loop")
+    view.wait_for_line("playmates view: http", timeout=90)
+    wait_until(lambda: len(started_by(view.pid, marker)) >= 1, 30, what="the bag player the view started")
+    assert stop_alone(view, marker, signum) == 0
+    assert view.count_lines(r"playmates view: stopped after") == 1

@@ -24,8 +24,8 @@ EXPERIMENTS = ["fig3", "fig4", "fig6", "fig7", "fig8", "fig9", "fig10", "fig11",
 #: command words -> [(argv after them, exit status, regex the error must match)]
 CASES: dict[str, list[tuple[list[str], int, str]]] = {
     "demo": [
-        (["--strategy", "nosuch"], 1, r"nothing was started: --strategy 'nosuch' does not exist; the strategies "
-                                      r"\(Table 6, and the switching learners\): random, goal-directed, .*switch-sides"),
+        (["--strategy", "nosuch"], 1, r"nothing was started: --strategy 'nosuch' is neither a Table 6 strategy "
+                                      r"\(random, goal-directed, .*\) nor a switcher \(switch-stale, .*switch-sides\)"),
         (["--setting", "nosuch"], 1, r"--setting 'nosuch' does not exist; the settings \(sim_bridge/worlds/\): "
                                      r"act3-obj25, act3-obj50, .*, or a setting file \(\.yaml\)"),
         (["--partner-behaviour", "nosuch"], 1, r"--partner-behaviour 'nosuch' does not exist; the partner behaviours "
@@ -39,7 +39,7 @@ CASES: dict[str, list[tuple[list[str], int, str]]] = {
         (["--seed", "-1"], 1, r"--seed must be a whole number 0\.\.4294967295, got -1"),
         (["--domain-id", "300"], 1, r"--domain-id must be a whole number 0\.\.232, got 300"),
         (["--strategy", "nosuch", "--rtf", "-1", "--budget", "0"], 1,
-         r"--strategy 'nosuch' does not exist.*; --budget must be .*; --rtf must be"),  # every problem at once
+         r"--strategy 'nosuch' is neither.*; --budget must be .*; --rtf must be"),  # every problem at once
     ],
     "physical table8": [
         (["--rtf", "-1", "--out", "{tmp}/t8"], 1, r"nothing was started: --rtf must be a positive number"),
@@ -48,7 +48,7 @@ CASES: dict[str, list[tuple[list[str], int, str]]] = {
         (["--reps", "0", "--out", "{tmp}/t8"], 1, r"--reps 0: give at least 1 run per cell"),
     ],
     "physical record": [
-        (["--out", "{tmp}/bag", "--strategy", "nosuch"], 1, r"--strategy 'nosuch' does not exist"),
+        (["--out", "{tmp}/bag", "--strategy", "nosuch"], 1, r"--strategy 'nosuch' is neither a Table 6 strategy"),
         (["--out", "{tmp}/bag", "--budget", "-2"], 1, r"--budget must be a whole number at least 1, got -2"),
         (["--out", "{tmp}"], 1, r"exists; choose a new bag directory with --out"),
     ],
@@ -121,8 +121,9 @@ def test_bad_command_line_input_is_a_clear_error(capsys, tmp_path, words, case):
 def test_the_demo_lists_every_strategy_the_behaviour_takes(capsys, tmp_path):
     code, err = _run(capsys, "demo", ["--strategy", "nosuch"], tmp_path)
     assert code == 1
-    listed = err.split("switching learners): ", 1)[1].split(";")[0].strip().split(", ")
-    assert listed == [*STRATEGIES, *SWITCHERS]
+    fixed = err.split("neither a Table 6 strategy (", 1)[1].split(")", 1)[0].split(", ")
+    switchers = err.split("nor a switcher (", 1)[1].split(")", 1)[0].split(", ")
+    assert fixed == list(STRATEGIES) and switchers == list(SWITCHERS)
 
 
 def test_a_refused_demo_starts_nothing_and_makes_no_folder(capsys, tmp_path, monkeypatch):
