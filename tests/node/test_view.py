@@ -222,7 +222,8 @@ def test_sigterm_stops_the_view_and_the_bag_player_it_started(tmp_path):
         return [int(p) for p in open(children).read().split()] if os.path.exists(children) else []
 
     (pid,) = wait_until(player, 20, what="the bag player started by the view")
-    assert "bag" in open(f"/proc/{pid}/cmdline").read()
+    # Between fork and exec (its PR_SET_PDEATHSIG is set there) the child's cmdline is not yet its own.
+    wait_until(lambda: "bag" in open(f"/proc/{pid}/cmdline").read(), 20, what="the bag player's command line")
     proc.proc.send_signal(signal.SIGTERM)
     assert proc.wait_exit(30) == 0
     assert not os.path.exists(f"/proc/{pid}") or "Z" in open(f"/proc/{pid}/stat").read().split()[2], \

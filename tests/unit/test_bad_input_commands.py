@@ -68,6 +68,10 @@ CASES: dict[str, list[tuple[list[str], int, str]]] = {
         (["--camera-size", "10x10"], 2, r"argument --camera-size: '10x10': width and height must lie in 16\.\.4096"),
         (["--robots", "jimmy", "jimmy", "--link-dir", "{tmp}/links"], 1, r"--robots jimmy jimmy: give each robot once"),
     ],
+    "view": [
+        (["--port", "70000"], 1, r"--port 70000 is not a TCP port"),
+        (["--play", "{tmp}/nosuch"], 1, r"--play .*/nosuch: no such bag"),
+    ],
     "bag record": [([], 1, r"nothing to record: name topics, or pass -a for all topics")],
     "bag play": [(["{tmp}/nosuch"], 1, r"bag .*/nosuch does not exist")],
     "bag info": [(["{tmp}/nosuch"], 1, r"bag .*/nosuch does not exist")],

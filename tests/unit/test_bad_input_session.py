@@ -89,3 +89,19 @@ def test_a_torn_session_file_is_moved_aside_with_a_clear_message(tmp_path):
     with pytest.raises(BehaviourError, match=r"jimmy.json is damaged .*moved it to .*jimmy.json.corrupt"):
         resume(path)
     assert (tmp_path / "jimmy.json.corrupt").exists() and not path.exists()
+
+
+def test_the_session_file_is_read_once_and_before_the_first_tick(tmp_path):
+    # The node reads it while it is built (a damaged one stops it before it spins); start()
+    # does not read it again, nor resume twice.
+    good = tmp_path / "jimmy.json"
+    good.write_text(json.dumps(session_of_one_interaction(tmp_path)))
+    fsm = Behaviour(settings(budget=2), learner_role("goal-directed", seed=3), PLAYGROUND, SessionStore(good))
+    assert fsm.load() is True and fsm.completed == 1
+    good.write_text("{not json")  # were it read again, this would now be refused
+    fsm.start(0.0)
+    assert fsm.completed == 1 and fsm.load() is True
+    torn = tmp_path / "torn.json"
+    torn.write_text('{"format": "playmates-behaviour-session/1", "seq')
+    with pytest.raises(BehaviourError, match="torn.json is damaged"):
+        Behaviour(settings(budget=2), learner_role(), PLAYGROUND, SessionStore(torn)).load()

@@ -234,18 +234,33 @@ class Behaviour:
         self.neck_wait: tuple[int, float, float] | None = None  # (action id, angle, sent at) of a neck move
         self.frames_after = 0.0  # frames that arrive earlier were taken with the neck elsewhere
         self._last_ack_resend = -math.inf
+        self._loaded: bool | None = None  # None: the session file is not read yet
         self._out: list[Output] = []
         self.log: list[StateReport] = []  # every transition, for tests and the node's log
 
     # ---- inputs --------------------------------------------------------------------------
-    def start(self, now: float) -> list[Output]:
-        """Resume the saved session (if any) and begin by going home."""
+    def load(self) -> bool:
+        """Restore the saved session now, once; True if there was one.
+
+        Raises BehaviourError when the session file is damaged (it is moved aside) or another
+        robot's or role's. A node calls this while it starts, so that such a file stops it before
+        it spins; :meth:`start` calls it otherwise.
+        """
+        if self._loaded is not None:
+            return self._loaded
+        self._loaded = False
         if self.store is not None:
             saved = self.store.load()
             if saved is not None:
                 self._restore(saved)
+                self._loaded = True
                 log.info("%s: resumed session: %d interactions done, %d unacknowledged",
                          self.settings.robot, self.completed, len(self.unacked))
+        return self._loaded
+
+    def start(self, now: float) -> list[Output]:
+        """Resume the saved session (if any) and begin by going home."""
+        self.load()
         for record in self.unacked.values():
             self._out.append(InteractionOut(dict(record)))
         self._last_ack_resend = now

@@ -23,6 +23,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from playmates.launch.supervisor import pdeathsig
 from playmates.view import ViewError
 
 __all__ = ["DEFAULT_PORT", "main", "register", "serve"]
@@ -87,7 +88,9 @@ def _check(args: argparse.Namespace) -> None:
 def _stop(proc: subprocess.Popen | None) -> None:
     if proc is None or proc.poll() is not None:
         return
-    proc.send_signal(signal.SIGINT)
+    # SIGTERM: the player takes it as Ctrl-C, and one still starting up ends quietly instead of
+    # with a KeyboardInterrupt traceback.
+    proc.send_signal(signal.SIGTERM)
     try:
         proc.wait(10)
     except subprocess.TimeoutExpired:
@@ -123,7 +126,8 @@ async def serve(args: argparse.Namespace) -> int:
         if args.play:
             player = subprocess.Popen(
                 [sys.executable, "-m", "playmates.cli", "bag", "play", args.play, "--rate", f"{args.rate:g}",
-                 "--delay", "1.0", *(["--loop"] if args.loop else [])], stdin=subprocess.DEVNULL)
+                 "--delay", "1.0", *(["--loop"] if args.loop else [])], stdin=subprocess.DEVNULL,
+                preexec_fn=pdeathsig())  # stopped with the view, even if the view is killed
         while not stop.is_set():
             try:
                 await asyncio.wait_for(stop.wait(), 0.5)

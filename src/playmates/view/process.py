@@ -69,9 +69,9 @@ class ViewProcess:
         return self.url
 
     def stop(self) -> str:
-        """Stop the view (SIGINT, SIGKILL after 15 s); return its last line: what it cost."""
+        """Stop the view (SIGTERM, SIGKILL after 15 s); return its last line: what it cost."""
         if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
+            self.proc.send_signal(signal.SIGTERM)  # as Ctrl-C to it; quiet if it is still starting
             try:
                 self.proc.wait(15)
             except subprocess.TimeoutExpired:

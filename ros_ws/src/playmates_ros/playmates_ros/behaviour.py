@@ -135,6 +135,7 @@ class BehaviourNode(Node):
             act=p("act_timeout", 20.0).value, return_home=p("return_timeout", 60.0).value,
             partner=p("partner_timeout", 300.0).value, observation=p("observation_timeout", 15.0).value,
         )
+        core_logs_to(self, "playmates.behaviour")  # before the session file is read: it says what it resumed
         try:
             self.robot = robot
             if not robot:
@@ -179,11 +180,13 @@ class BehaviourNode(Node):
             if fresh:
                 store.clear()
             self.fsm = Behaviour(settings, role, playground, store)
+            # Read now, not in the first tick: a damaged or foreign session file stops the node
+            # before it spins (one line, status 2: not respawned into a fresh session behind the
+            # user's back).
+            self.fsm.load()
         except (BehaviourError, DomainError, PerceptionError) as exc:
             raise SystemExit(f"behaviour: {exc}") from None
         self.role = role
-
-        core_logs_to(self, "playmates.behaviour")
 
         self.cmd_vel = self.create_publisher(Twist, "cmd_vel", EVENTS)
         self.arm = self.create_publisher(ArmAction, "arm/action", EVENTS)
@@ -288,12 +291,7 @@ class BehaviourNode(Node):
             if now <= 0.0:
                 return  # sim time not running yet
             self.started = True
-            try:
-                self.publish(self.fsm.start(now))
-            except BehaviourError as exc:
-                # A damaged or foreign session file: one line and status 2 (playmates_ros.spin), so
-                # it is not respawned into a fresh session behind the user's back.
-                raise SystemExit(f"behaviour: {exc}") from None
+            self.publish(self.fsm.start(now))
             early, self._early = self._early, []
             for method, event in early:
                 if method == "ack":

@@ -8,7 +8,7 @@ ROS arguments (a params file that is missing, not valid YAML or of the wrong typ
 rate:=fast`` for a number) end the node with one line naming the argument instead of rcl's
 traceback: exit status 2, as for any bad command line. So does a node that refuses its
 configuration by raising ``SystemExit("<node>: <why>")`` (a strategy that does not exist, a
-damaged session file, an unwritable journal), in its constructor or in a callback: the message
+damaged session file, an unwritable journal) while it is being built: the message
 is printed as one line and the status is 2, which the launcher reads as "not worth respawning"
 (playmates.launch.supervisor).
 
