@@ -117,7 +117,12 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+#: The signal that interrupted the program (what the one line at the end names).
+_received: list[int] = []
+
+
 def _interrupt(signum: int, frame: FrameType | None) -> None:
+    _received.append(signum)
     raise KeyboardInterrupt
 
 
@@ -125,33 +130,38 @@ def stop_on_sigterm() -> None:
     """Make SIGTERM (what a CI runner, ``timeout`` or systemd sends) stop this program as Ctrl-C does."""
     if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
         signal.signal(signal.SIGTERM, _interrupt)
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _interrupt)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the ``playmates`` command line; return the process exit status.
 
     Run as the program (no ``argv``), SIGTERM stops a command as Ctrl-C does: every command
-    cleans up, stops what it started and exits 130. A caller of ``main([...])`` keeps its own
-    signal handling.
+    cleans up, stops what it started and exits 130, with one line saying so. A caller of
+    ``main([...])`` keeps its own signal handling.
     """
     if argv is None:
         stop_on_sigterm()
     words = sys.argv[1:] if argv is None else argv
-    command = next((w for w in words[:1] if not w.startswith("-")), None)
-    known = command in {name for _module, name, _help in SUBCOMMANDS}
-    # Without a known command there is only the top-level help (or an error) to print.
-    parser = build_parser(command) if known else light_parser()
-    args = parser.parse_args(words)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
     try:
+        command = next((w for w in words[:1] if not w.startswith("-")), None)
+        known = command in {name for _module, name, _help in SUBCOMMANDS}
+        # Without a known command there is only the top-level help (or an error) to print.
+        parser = build_parser(command) if known else light_parser()
+        args = parser.parse_args(words)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
         return int(args.func(args) or 0)
     except PlaymatesError as exc:
         # ros2's own ending messages ("Node not found") are printed as ros2 prints them.
         print(exc if getattr(exc, "plain", False) else f"playmates: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
+        name = {signal.SIGTERM: "SIGTERM"}.get(_received[0] if _received else signal.SIGINT, "Ctrl-C")
+        command = " ".join(["playmates", *words[:1]])
+        print(f"{command}: stopped by {name}; everything it started is stopped", file=sys.stderr)
         return 130
     except BrokenPipeError:
         # `playmates interface list | head`: the reader left; say nothing more.

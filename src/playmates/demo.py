@@ -38,7 +38,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                "  playmates demo --strategy stimulus-enhancement --setting act50-obj25\n"
                "  playmates demo --budget 4 --rtf 3               shorter and faster\n"
                "  playmates demo --strategy switch-sides --view   a switching learner, watched in the browser\n"
-               "The nodes' own log lines go to <state-dir>/launch.log, the view's to <state-dir>/view.log.")
+               "The nodes' own log lines go to <state-dir>/launch.log, the view's to <state-dir>/view.log.\n"
+               "A name or number that makes no session is refused before anything starts; a node that\n"
+               "keeps dying stops the session with its last lines; Ctrl-C or SIGTERM stops every process\n"
+               "the demo started.")
     p.add_argument("--setting", default=DEFAULTS.setting,
                    help="the world's setting, Sect. 6.2 (default %(default)s; see playmates sim --list-settings)")
     p.add_argument("--strategy", default=DEFAULTS.strategy,
@@ -82,9 +85,6 @@ def _hold(url: str) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    if args.strategy not in STRATEGIES and args.strategy not in SWITCHERS:
-        raise SessionError(f"--strategy {args.strategy!r} is neither a Table 6 strategy ({', '.join(STRATEGIES)}) "
-                           f"nor a switcher ({', '.join(SWITCHERS)})")
     budget = args.budget
     batch = args.batch if args.batch is not None else (1 if args.view else max(1, budget))
     if batch < 1:
@@ -95,9 +95,9 @@ def main(args: argparse.Namespace) -> int:
     config = SessionConfig(
         setting=args.setting, strategy=args.strategy, partner_behaviour=args.partner_behaviour,
         budget=budget, batch=batch, seed=args.seed, rtf=args.rtf, domain_id=domain,
-        state_dir=args.state_dir or tempfile.mkdtemp(prefix="playmates-demo-"), timeout=args.timeout)
-    if config.budget < 1:
-        raise SessionError(f"--budget must be at least 1, got {config.budget}")
+        state_dir=args.state_dir, timeout=args.timeout)
+    config.check()  # bad names and numbers are refused before anything starts, with the choices
+    config.state_dir = config.state_dir or tempfile.mkdtemp(prefix="playmates-demo-")
     print(f"playmates demo: Jimmy ({config.strategy}) learns from Jenny ({config.partner_behaviour}) "
           f"in setting {config.setting}, {config.budget} interactions each, simulated hardware at "
           f"{config.rtf:g}x real time")

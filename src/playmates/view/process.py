@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from playmates.launch.dds import local_environment
+from playmates.launch.supervisor import pdeathsig
 from playmates.view import ViewError
 
 __all__ = ["ViewProcess"]
@@ -38,7 +39,8 @@ class ViewProcess:
              "--host", host, "--port", str(port), "--robots", *robots, *extra],
             stdout=subprocess.PIPE, stderr=self._log, stdin=subprocess.DEVNULL, text=True, bufsize=1,
             env={**os.environ, **local_environment(domain_id), "PYTHONUNBUFFERED": "1"},
-            start_new_session=True)  # a Ctrl-C at the terminal reaches the caller, which stops it
+            start_new_session=True,  # a Ctrl-C at the terminal reaches the caller, which stops it
+            preexec_fn=pdeathsig())  # and should the caller die without stopping it, the kernel does
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
 
@@ -67,9 +69,9 @@ class ViewProcess:
         return self.url
 
     def stop(self) -> str:
-        """Stop the view (SIGINT, SIGKILL after 15 s); return its last line: what it cost."""
+        """Stop the view (SIGTERM, SIGKILL after 15 s); return its last line: what it cost."""
         if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
+            self.proc.send_signal(signal.SIGTERM)  # as Ctrl-C to it; quiet if it is still starting
             try:
                 self.proc.wait(15)
             except subprocess.TimeoutExpired:

@@ -2,9 +2,15 @@
 
 rclpy's own signal handlers shut the context down on SIGINT and SIGTERM, which ends the spin
 loop; the node is then destroyed (journals closed, ports released) and the process exits 0
-with no traceback, also when the signal comes during start-up. Bad ROS arguments (a params
-file that is not valid YAML, ``-p rate:=fast`` for a number) end the node with one line naming
-the argument instead of rcl's traceback: exit status 2, as for any bad command line.
+with no traceback, also when the signal comes during start-up, and also when a Ctrl-C lands
+while rclpy converts a message (pybind11 turns the KeyboardInterrupt into a RuntimeError). Bad
+ROS arguments (a params file that is missing, not valid YAML or of the wrong type, ``-p
+rate:=fast`` for a number) end the node with one line naming the argument instead of rcl's
+traceback: exit status 2, as for any bad command line. So does a node that refuses its
+configuration by raising ``SystemExit("<node>: <why>")`` (a strategy that does not exist, a
+damaged session file, an unwritable journal) while it is being built: the message
+is printed as one line and the status is 2, which the launcher reads as "not worth respawning"
+(playmates.launch.supervisor).
 
 Nodes spin on rclpy's EventsExecutor (``rclpy.experimental``): the middleware pushes it
 callbacks and it keeps timers in C++, where the wait-set executors rebuild a wait set of every
@@ -24,12 +30,15 @@ own services (the baseline of benchmarks/session_throughput.py).
 from __future__ import annotations
 
 import os
+import re
+import signal
 import sys
 import threading
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import rclpy
+import rclpy.logging
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import (
     InvalidParameterTypeException,
@@ -135,6 +144,22 @@ def _name() -> str:
     return (spec.name if spec is not None else sys.argv[0]).rsplit(".", 1)[-1]
 
 
+def _one_line(exc: BaseException) -> str:
+    """rcl's message without its source locations (``, at /project/src/parse.c:841``) and newlines."""
+    text = re.sub(r",?\s*at /\S+:\d+", "", str(exc))
+    return " ".join(text.split()).rstrip(".")
+
+
+#: Ctrl-Cs this process received (rclpy passes SIGINT on to Python's handler, which raises
+#: KeyboardInterrupt wherever the main thread is).
+_interrupted: list[int] = []
+
+
+def _on_sigint(signum: int, frame: object) -> None:
+    _interrupted.append(signum)
+    raise KeyboardInterrupt
+
+
 def _executor(kind: str) -> Executor:
     if kind == "single":
         return SingleThreadedExecutor()
@@ -152,13 +177,19 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
     """Build the nodes in order and spin them on one executor until a signal; 0 on a clean stop."""
     name = name or _name()
     kind = executor_kind()
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signal.signal(signal.SIGINT, _on_sigint)  # before rclpy.init, which chains to it
+    # rcl logs its own "Failed to parse global arguments" before raising; the line below says it.
+    rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.FATAL)
     try:
         rclpy.init(args=sys.argv if args is None else args)
     except RCLError as exc:  # rcl parses --ros-args: -p, -r, --params-file
-        print(f"{name}: error: its ROS arguments are wrong: {exc}. Check the -p name:=value "
+        print(f"{name}: error: its ROS arguments are wrong: {_one_line(exc)}. Check the -p name:=value "
               "overrides and that --params-file names a readable ROS 2 params file "
               "(<node>: ros__parameters: ...).", file=sys.stderr)
         return BAD_ARGUMENTS
+    finally:
+        rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.UNSET)
     nodes: list[Node] = []
     services = _ParameterServices() if kind == "events" else None
     # Made before the nodes: a signal during start-up shuts the context down, after which no
@@ -171,7 +202,7 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             except RCLError as exc:  # a node's own --ros-args (in a container) did not parse
                 if not rclpy.ok():
                     raise
-                print(f"{name}: error: a node's ROS arguments are wrong: {exc}", file=sys.stderr)
+                print(f"{name}: error: a node's ROS arguments are wrong: {_one_line(exc)}", file=sys.stderr)
                 return BAD_ARGUMENTS
             nodes.append(node)
             if services is not None:
@@ -183,11 +214,19 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             executor.spin_once(timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (RCLError, NotInitializedException):
-        if rclpy.ok():
-            raise  # a real failure; with the context shut down it is the signal's doing
+    except (RCLError, NotInitializedException, RuntimeError):
+        # With the context shut down, or a Ctrl-C received, it is the signal's doing: a
+        # KeyboardInterrupt raised while rclpy converts a message arrives as pybind11's
+        # RuntimeError "Unable to convert call argument".
+        if rclpy.ok() and not _interrupted:
+            raise
     except (InvalidParameterTypeException, InvalidParameterValueException, ParameterException) as exc:
         print(f"{name}: error: {exc}; fix the parameter (-p name:=value or the params file)", file=sys.stderr)
+        return BAD_ARGUMENTS
+    except SystemExit as exc:
+        if not isinstance(exc.code, str):
+            raise
+        print(exc.code if exc.code.startswith(f"{name}:") else f"{name}: {exc.code}", file=sys.stderr)
         return BAD_ARGUMENTS
     finally:
         if services is not None:
