@@ -9,12 +9,18 @@ configuration, the same setting, strategy and seed each time, and prints per ses
   children) per sim s and per round: the figure that bounds how fast a 2-core machine can go;
 * the ratios of wall time and of CPU per round to the baseline's, run in the same process.
 
-Configurations (``--configs``, default both):
+Configurations (``--configs``, default all three, run one after another in this process):
 
-* ``baseline``: the graph as it was first written: the turn passes on after the robot is
-  home (``hand_over:=home``), /clock at 100 Hz, servo replies spinning the last 2 ms;
-* ``tuned``: the defaults now: the turn passes on when the outcome is decided, /clock at 50 Hz,
-  replies spinning 0.2 ms.
+* ``rclpy``: the graph as it first ran on ROS 2 Jazzy's rclpy (issue 12): a process per node
+  (13 processes), rclpy's SingleThreadedExecutor (``PLAYMATES_EXECUTOR=single``), /clock at
+  50 Hz, audio in hw/audio.yaml's 512-sample chunks;
+* ``tuned``: the defaults now: each robot's nodes in two containers (hardware, learning), the
+  EventsExecutor;
+* ``lean``: ``tuned`` with /clock at 20 Hz and 2048-sample audio chunks (``--clock-rate 20
+  --audio-block 2048``): fewer messages every node with use_sim_time wakes for.
+
+Servo timeouts are counted from the session's launch.log (the dynamixel nodes' "timeout" and
+"not answering" lines).
 
 Usage: python benchmarks/session_throughput.py [--budget 4] [--rtf 1.5] [--configs baseline tuned]
 """
@@ -26,13 +32,26 @@ import os
 import resource
 import sys
 import tempfile
+from pathlib import Path
 
 from playmates.session import SessionConfig, run_session
 
-CONFIGS = {
-    "baseline": {"hand_over": "home", "sim_args": "--clock-rate 100 --reply-spin 0.002"},
-    "tuned": {"hand_over": "outcome", "sim_args": ""},
+#: name -> (SessionConfig fields, environment of the graph)
+CONFIGS: dict[str, tuple[dict[str, object], dict[str, str]]] = {
+    "rclpy": ({"containers": False, "sim_args": "--clock-rate 50 --audio-block 512"}, {"PLAYMATES_EXECUTOR": "single"}),
+    "tuned": ({}, {"PLAYMATES_EXECUTOR": "events"}),
+    "lean": ({"sim_args": "--clock-rate 20 --audio-block 2048"}, {"PLAYMATES_EXECUTOR": "events"}),
 }
+ORDER = ("rclpy", "tuned", "lean")
+
+
+def _servo_timeouts(log_path: str) -> int:
+    try:
+        text = Path(log_path).read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return -1
+    return sum(1 for line in text.splitlines()
+               if "dynamixel" in line and ("timeout" in line.lower() or "not answering" in line))
 
 
 def _children_cpu() -> float:
@@ -47,37 +66,40 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--setting", default="act50-obj50")
     ap.add_argument("--strategy", default="stimulus-enhancement")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--configs", nargs="+", choices=sorted(CONFIGS), default=["baseline", "tuned"])
+    ap.add_argument("--configs", nargs="+", choices=ORDER, default=list(ORDER),
+                    help="configurations to run, in this order; the first is the baseline of the ratios")
     ap.add_argument("--domain-id", type=int, default=int(os.environ.get("ROS_DOMAIN_ID", "0") or 0) or 57)
     args = ap.parse_args(argv)
 
     rows = []
     for name in args.configs:
+        fields, env = CONFIGS[name]
+        os.environ.update(env)
         cfg = SessionConfig(setting=args.setting, strategy=args.strategy, budget=args.budget, batch=8,
                             seed=args.seed, rtf=args.rtf, domain_id=args.domain_id,
-                            state_dir=tempfile.mkdtemp(prefix=f"playmates-bench-{name}-"), **CONFIGS[name])
-        print(f"{name}: a session of {args.budget} rounds at rtf {args.rtf:g} ({cfg.hand_over=}, sim_args "
-              f"{cfg.sim_args or '(defaults)'}) ...", flush=True)
+                            state_dir=tempfile.mkdtemp(prefix=f"playmates-bench-{name}-"), **fields)
+        print(f"{name}: a session of {args.budget} rounds at rtf {args.rtf:g} (containers {cfg.containers}, "
+              f"executor {env['PLAYMATES_EXECUTOR']}, sim_args {cfg.sim_args or '(defaults)'}) ...", flush=True)
         cpu0 = _children_cpu()
         result = run_session(cfg, lambda kind, data: print(f"  {kind}: {data.get('sequence', '')}", flush=True)
                              if kind in ("interaction", "demonstration") else None)
         cpu = _children_cpu() - cpu0
         rounds = max(1, len(result.interactions))
-        rows.append((name, result, cpu, rounds))
+        rows.append((name, result, cpu, rounds, _servo_timeouts(result.log_path)))
         if not result.completed:
             print(f"  incomplete: {result.failures[-3:]} (log {result.log_path})")
 
     print()
-    print(f"{'config':9s} {'done':>5s} {'wall s':>7s} {'sim s':>7s} {'rtf':>5s} {'sim s/round':>11s} "
-          f"{'CPU s':>7s} {'CPU/sim s':>9s} {'CPU s/round':>11s} {'wall ratio':>10s} {'CPU ratio':>9s}")
+    print(f"{'config':7s} {'done':>5s} {'wall s':>7s} {'sim s':>7s} {'rtf':>5s} {'sim s/round':>11s} "
+          f"{'CPU s':>7s} {'CPU/sim s':>9s} {'CPU s/round':>11s} {'timeouts':>8s} {'wall ratio':>10s} {'CPU/sim ratio':>13s}")
     base = rows[0]
-    for name, result, cpu, rounds in rows:
+    base_cpu_per_sim = base[2] / (base[1].sim_time or float("nan"))
+    for name, result, cpu, rounds, timeouts in rows:
         sim = result.sim_time or float("nan")
         ratio = result.wall_time / base[1].wall_time
-        cpu_ratio = (cpu / rounds) / (base[2] / base[3])
-        print(f"{name:9s} {len(result.interactions):5d} {result.wall_time:7.1f} {sim:7.1f} "
+        print(f"{name:7s} {len(result.interactions):5d} {result.wall_time:7.1f} {sim:7.1f} "
               f"{sim / result.wall_time:5.2f} {sim / rounds:11.1f} {cpu:7.1f} {cpu / sim:9.3f} "
-              f"{cpu / rounds:11.1f} {ratio:10.2f} {cpu_ratio:9.2f}")
+              f"{cpu / rounds:11.1f} {timeouts:8d} {ratio:10.2f} {(cpu / sim) / base_cpu_per_sim:13.2f}")
     print(f"(machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end; wall, sim and "
           "CPU include each session's start-up and stop)")
     return 0 if all(r[1].completed for r in rows) else 1

@@ -81,6 +81,7 @@ class SessionConfig:
     log_path: str = ""
     timeout: float = 900.0
     record: str = ""           # bag directory: record RECORD_TOPICS of the session there
+    containers: bool = True    # each robot's nodes in two processes; False: a process per node
 
 
     def check(self) -> None:
@@ -143,6 +144,7 @@ class SessionConfig:
             f"learner:={self.learner}", f"partner:={self.partner}",
             f"state_dir:={self.state_dir}", f"fresh:={'true' if self.fresh else 'false'}",
             f"hand_over:={self.hand_over}", f"sim_dir:={self.sim_dir}", f"sim_args:={self.sim_args}",
+            *([] if self.containers else ["hardware_container:=", "learning_container:="]),
         ]
 
 

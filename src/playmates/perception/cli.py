@@ -42,7 +42,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         epilog="examples: playmates perception calibrate --colour pink --sample room1.png:233,169,44 "
                "--sample room2.png:@pink_mask.png --background table.png --out hw/colours.yaml\n"
                "  playmates perception calibrate --colour orange --from-detector --frames session_bag/ "
-               "--topic /jimmy/camera/image_raw --out hw/colours.yaml",
+               "--topic /jimmy/camera/image_raw --out hw/colours.yaml\n"
+               "  playmates perception calibrate --colour orange --from-detector --camera-topic "
+               "/jimmy/camera/image_raw --neck-tilt 0.6 --limit 10 --out hw/colours.yaml",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     cal.add_argument("--colour", required=True, help="template name, e.g. pink")
     cal.add_argument("--sample", action="append", default=[], metavar="IMAGE:REGION",
@@ -54,6 +56,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     cal.add_argument("--frames", metavar="SOURCE",
                      help="with --from-detector: images, a directory, a video or a rosbag2 bag to re-calibrate from")
     cal.add_argument("--topic", help="the sensor_msgs/Image topic in a bag (default: its only image topic)")
+    cal.add_argument("--camera-topic", metavar="TOPIC",
+                     help="with --from-detector: take the frames from a running camera instead, e.g. "
+                          "/jimmy/camera/image_raw (sensor_msgs/Image over ROS 2)")
+    cal.add_argument("--frame-timeout", type=float, default=10.0,
+                     help="with --camera-topic: seconds to wait for each frame (default 10)")
     cal.add_argument("--limit", type=int, default=20, help="frames to take from --frames (default 20)")
     cal.add_argument("--every", type=int, default=1, help="take every n-th frame of --frames (default 1)")
     cal.add_argument("--from-detector", action="store_true",
@@ -179,19 +186,35 @@ def _calibrate(args: argparse.Namespace) -> int:
 
         templates = replace(templates, white_balance=WhiteBalance(args.white_balance, templates.white_balance.region))
     if args.from_detector:
-        if not args.frames:
-            raise PerceptionError("--from-detector needs --frames SOURCE (images, a directory, a video or a bag)")
+        if not args.frames and not args.camera_topic:
+            raise PerceptionError("--from-detector needs --frames SOURCE (images, a directory, a video or a bag) "
+                                  "or --camera-topic TOPIC (a running camera)")
+        if args.frames and args.camera_topic:
+            raise PerceptionError("give --frames or --camera-topic, not both")
         if args.colour not in templates.colours:
             raise PerceptionError(f"--from-detector: {args.colour!r} is not a template of the colours file "
                                   f"({', '.join(templates.colours)}); mark it by hand with --sample")
         from playmates.perception.blobs import BlobDetector
         from playmates.perception.camera import load_camera
 
-        frames = read_frames(args.frames, topic=args.topic, limit=args.limit, every=args.every)
+        if args.camera_topic:
+            from playmates.perception.live import CameraTopic
+
+            if not args.frame_timeout > 0:
+                raise PerceptionError(f"--frame-timeout must be a positive number of seconds, got {args.frame_timeout}")
+            with CameraTopic(args.camera_topic, timeout=args.frame_timeout) as camera:
+                try:
+                    frames = read_frames(camera, limit=args.limit, every=args.every)
+                except PerceptionError:
+                    camera.check()  # no frame at all: say why
+                    raise
+            print(f"took {len(frames)} frame(s) from {args.camera_topic}")
+        else:
+            frames = read_frames(args.frames, topic=args.topic, limit=args.limit, every=args.every)
         samples = marks_from_detector(frames, BlobDetector(templates, load_camera()), args.colour, args.neck_tilt)
         if not samples:
             raise PerceptionError(f"the current {args.colour} template finds no round {args.colour} blob in the "
-                                  f"{len(frames)} frame(s) of {args.frames}: mark the objects by hand with --sample")
+                                  f"{len(frames)} frame(s) of {args.frames or args.camera_topic}: mark the objects by hand with --sample")
         print(f"marked {args.colour} where the current template finds it: {len(samples)} of {len(frames)} frame(s)")
     else:
         if not args.sample:
