@@ -166,13 +166,19 @@ def test_node_info_prints_every_endpoint_as_ros2():
     with start_talker("-r", "__ns:=/jimmy") as talker:
         talker.wait_for_line("publishing std_msgs/msg/String")
         with start_playmates("node", "info", "/jimmy/talker") as info, \
+             start_playmates("node", "info", "/jimmy/_talker_parameters", "--include-hidden") as companion, \
              start_playmates("node", "info", "/jimmy/nobody") as missing:
-            assert info.wait_exit(40) == 0 and missing.wait_exit(40) == 1
+            assert info.wait_exit(40) == 0 and companion.wait_exit(40) == 0 and missing.wait_exit(40) == 1
     out = info.stdout_lines
     assert out[0] == "/jimmy/talker"
     assert out[1:3] == ["  Subscribers:", ""]  # print(*[], sep='\n') prints an empty line
     assert out[out.index("  Publishers:") + 1] == "    /jimmy/chatter: std_msgs/msg/String"
+    # Under the EventsExecutor of rclpy 7.1.6 (which answers no service) the node offers none
+    # itself: its parameter services are served by its hidden companion (playmates_ros.spin).
     servers = out[out.index("  Service Servers:") + 1:out.index("  Service Clients:")]
+    assert servers == [""]
+    helper = companion.stdout_lines
+    servers = helper[helper.index("  Service Servers:") + 1:helper.index("  Service Clients:")]
     assert "    /jimmy/talker/get_parameters: rcl_interfaces/srv/GetParameters" in servers
     assert out[-4:] == ["  Action Servers:", "", "  Action Clients:", ""]
     assert missing.stderr_lines == ["Unable to find node '/jimmy/nobody'"]

@@ -217,13 +217,22 @@ def test_sigterm_stops_the_view_and_the_bag_player_it_started(tmp_path):
     _bag(tmp_path / "bag")
     proc, _url = _start_view("--play", str(tmp_path / "bag"), "--loop")
 
-    def player() -> list[int]:
-        children = f"/proc/{proc.pid}/task/{proc.pid}/children"
-        return [int(p) for p in open(children).read().split()] if os.path.exists(children) else []
+    def player() -> int | None:
+        # A child running the bag player: between fork and exec (its PR_SET_PDEATHSIG is set
+        # there) its cmdline is not yet its own, and with --loop each pass is a new player.
+        try:
+            children = open(f"/proc/{proc.pid}/task/{proc.pid}/children").read().split()
+        except OSError:
+            return None
+        for child in children:
+            try:
+                if "bag" in open(f"/proc/{child}/cmdline").read():
+                    return int(child)
+            except OSError:
+                continue
+        return None
 
-    (pid,) = wait_until(player, 20, what="the bag player started by the view")
-    # Between fork and exec (its PR_SET_PDEATHSIG is set there) the child's cmdline is not yet its own.
-    wait_until(lambda: "bag" in open(f"/proc/{pid}/cmdline").read(), 20, what="the bag player's command line")
+    pid = wait_until(player, 20, what="the bag player started by the view")
     proc.proc.send_signal(signal.SIGTERM)
     assert proc.wait_exit(30) == 0
     assert not os.path.exists(f"/proc/{pid}") or "Z" in open(f"/proc/{pid}/stat").read().split()[2], \

@@ -131,7 +131,9 @@ def test_any_damage_to_one_chunk_loses_nothing_of_the_others(tmp_path_factory, c
     assert len(got) <= N
     reindex(path)
     with BagReader(path) as bag:
-        assert list(bag.messages()) == got
+        # The same messages; in log-time order now, which differs from the file order read
+        # before when the damage changed a log time and left its CRC-less chunk readable.
+        assert sorted(bag.messages()) == sorted(got)
 
 
 def test_metadata_message_count_that_is_not_a_count_is_flagged(tmp_path):

@@ -181,8 +181,13 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         signal.signal(signal.SIGINT, _on_sigint)  # before rclpy.init, which chains to it
     # rcl logs its own "Failed to parse global arguments" before raising; the line below says it.
     rclpy.logging.set_logger_level("rcl", rclpy.logging.LoggingSeverity.FATAL)
+    argv = list(sys.argv if args is None else args)
+    if kind == "events":
+        # No type description service: this EventsExecutor would never answer it, and a server
+        # on the graph that nobody answers leaves a client waiting in vain.
+        argv += ["--ros-args", "-p", "start_type_description_service:=false"]
     try:
-        rclpy.init(args=sys.argv if args is None else args)
+        rclpy.init(args=argv)
     except RCLError as exc:  # rcl parses --ros-args: -p, -r, --params-file
         print(f"{name}: error: its ROS arguments are wrong: {_one_line(exc)}. Check the -p name:=value "
               "overrides and that --params-file names a readable ROS 2 params file "
