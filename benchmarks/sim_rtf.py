@@ -39,7 +39,7 @@ from tqdm import tqdm
 
 from playmates.dynamixel.control_table import AX12A, direction_bit_from_signed, speed_to_units
 from playmates_sim.render_worker import MAX_PENDING
-from playmates_sim.simulation import Simulation, SimOptions
+from playmates_sim.simulation import SimOptions, Simulation
 
 
 def _write(bus, dxl_id: int, name: str, value: int) -> None:
@@ -75,6 +75,7 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
         try:
             if dds:
                 import rclpy
+
                 from playmates_sim.bridge import SimBridgeNode
 
                 rclpy.init()

@@ -25,7 +25,6 @@ import argparse
 import array
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -46,8 +45,9 @@ def _receiver(count: int, seconds: float) -> int:
     """The baseline: a plain subscriber; prints one JSON line of latencies (s)."""
     import rclpy
     from playmates_msgs.msg import Interaction
-    from playmates_ros import qos
     from rclpy.node import Node
+
+    from playmates_ros import qos
 
     rclpy.init(args=[])
     node = Node("bench_view_baseline")
@@ -79,8 +79,9 @@ def _pct(values: list[float], q: float) -> float:
 def _streams(node, stop: threading.Event) -> None:  # noqa: ANN001
     """Both robots' camera frames (5 Hz) and audio chunks (31 Hz), as the simulated hardware sends them."""
     from playmates_msgs.msg import AudioChunk
-    from playmates_ros import qos
     from sensor_msgs.msg import Image
+
+    from playmates_ros import qos
 
     frame = np.random.default_rng(1).integers(0, 255, (240, 320, 3), dtype=np.uint8)
     samples = (np.sin(np.arange(512) / 3.0) * 300).astype(np.int16)
@@ -113,11 +114,11 @@ def main() -> int:
     import rclpy
     from diagnostic_msgs.msg import KeyValue
     from playmates_msgs.msg import Interaction
-    from playmates_ros import qos
     from rclpy.node import Node
-    from support.browser import chromium
 
     from playmates.view.process import ViewProcess
+    from playmates_ros import qos
+    from support.browser import chromium
 
     domain = 150 + os.getpid() % 50
     os.environ.update(local_environment(domain))

@@ -52,10 +52,9 @@ def main() -> int:
     parser.add_argument("--screenshot-at", type=int, default=3, help="after the learner's interaction N (default 3)")
     args = parser.parse_args()
 
-    from support.browser import chromium, save_page
-
     from playmates.session import SessionConfig, run_session
     from playmates.view.process import ViewProcess
+    from support.browser import chromium, save_page
 
     domain = 100 + os.getpid() % 50
     state = Path(tempfile.mkdtemp(prefix="playmates-bench-view-session-"))

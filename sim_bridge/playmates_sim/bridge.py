@@ -23,8 +23,6 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import PoseStamped
 from playmates_msgs.msg import AudioChunk, GroundTruthObjects, GroundTruthOutcome
-from playmates_ros.qos import AUDIO, CAMERA_INFO, SENSOR, latched, reliable
-from playmates_ros.tf import camera_info_message
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -33,6 +31,8 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
 from playmates.frames import camera_info, frame_id
+from playmates_ros.qos import AUDIO, CAMERA_INFO, SENSOR, latched, reliable
+from playmates_ros.tf import camera_info_message
 from playmates_sim import SimError
 from playmates_sim import ground_truth as gt
 from playmates_sim.clock import RateMeter

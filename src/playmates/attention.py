@@ -19,7 +19,7 @@ one interaction at a time; each selection consumes a fixed count of uniform numb
 
 from __future__ import annotations
 
-from typing import Iterable, Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -175,7 +175,7 @@ class Saliencies:
         o, a = self.select_indices(rng, layout)
         return self.domain.objects[o], self.domain.actions[a]
 
-    def copy(self) -> "Saliencies":
+    def copy(self) -> Saliencies:
         return Saliencies(self.domain, self.values.copy())
 
     def __repr__(self) -> str:

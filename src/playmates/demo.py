@@ -101,7 +101,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"playmates demo: Jimmy ({config.strategy}) learns from Jenny ({config.partner_behaviour}) "
           f"in setting {config.setting}, {config.budget} interactions each, simulated hardware at "
           f"{config.rtf:g}x real time")
-    print(f"  node logs: {config.state_dir}/launch.log   (starting 13 processes...)")
+    print(f"  node logs: {config.state_dir}/launch.log   (starting the graph...)")
     view = None
     if args.view:
         Path(config.state_dir).mkdir(parents=True, exist_ok=True)

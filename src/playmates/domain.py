@@ -22,8 +22,9 @@ one distance shared by both actions (13 action values, 22 inputs; the attribute 
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -465,7 +466,7 @@ class Environment:
         flip = rng.random() < self.noise
         return self.sounds(obj, action) != bool(flip)
 
-    def with_noise(self, noise: float) -> "Environment":
+    def with_noise(self, noise: float) -> Environment:
         """A copy of this environment with outcome noise ``noise``."""
         return Environment(self.name, self.domain, self.sound_makers, self.sounding_actions,
                            self.description, noise, self.objects_percent, self.actions_percent)

@@ -18,8 +18,8 @@ Every demonstration consumes :data:`PARTNER_DRAWS` uniform numbers (type, object
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Iterable, Mapping
 
 import numpy as np
 
@@ -53,7 +53,7 @@ class Pools:
     actions: tuple[np.ndarray, ...]
 
     @classmethod
-    def of(cls, env: Environment, present: np.ndarray | None = None) -> "Pools":
+    def of(cls, env: Environment, present: np.ndarray | None = None) -> Pools:
         om = env.object_truth if present is None else env.object_truth & present
         onm = ~env.object_truth if present is None else ~env.object_truth & present
         am, anm = env.action_truth, ~env.action_truth
@@ -110,7 +110,7 @@ class PartnerBehaviour:
         self._cached: tuple | None = None  # (key, environment, pools) of the last call
 
     @classmethod
-    def focused(cls, sweep: str) -> "PartnerBehaviour":
+    def focused(cls, sweep: str) -> PartnerBehaviour:
         """The focused-demonstration partner of the ``objects`` or ``actions`` sweep (Fig. 8)."""
         if sweep not in ("objects", "actions"):
             raise DomainError(f"sweep is 'objects' or 'actions', not {sweep!r}")

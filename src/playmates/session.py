@@ -41,8 +41,6 @@ from playmates_msgs.msg import (
     ModelState,
     Saliencies,
 )
-from playmates_ros import qos
-from playmates_ros.records import record_from_msg
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -51,6 +49,8 @@ from std_msgs.msg import Empty
 from playmates.errors import PlaymatesError
 from playmates.launch.dds import local_environment
 from playmates.launch.supervisor import pdeathsig
+from playmates_ros import qos
+from playmates_ros.records import record_from_msg
 
 
 class SessionError(PlaymatesError):
@@ -86,12 +86,11 @@ class SessionConfig:
 
     def check(self) -> None:
         """Raise SessionError naming every argument that makes no session, with the valid choices."""
-        from playmates_sim.settings import list_settings
-
         from playmates.behaviour.fsm import HAND_OVER
         from playmates.partner import PARTNERS
         from playmates.strategies import STRATEGIES
         from playmates.switching import SWITCHERS
+        from playmates_sim.settings import list_settings
 
         problems = []
         if self.strategy not in STRATEGIES and self.strategy not in SWITCHERS:

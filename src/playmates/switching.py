@@ -58,8 +58,9 @@ cost a fit per repetition per step).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 from scipy.special import expit
@@ -178,7 +179,7 @@ class SwitchState:
     extra: dict[str, np.ndarray] = field(default_factory=dict)
 
     @classmethod
-    def empty(cls, domain: Domain, reps: int, capacity: int) -> "SwitchState":
+    def empty(cls, domain: Domain, reps: int, capacity: int) -> SwitchState:
         shape = (reps, max(1, capacity))
         return cls(np.zeros(shape, np.intp), np.zeros(shape, np.intp), np.zeros(shape, bool),
                    np.zeros(shape, bool), np.zeros((reps, domain.n_values + 1)), np.zeros(reps),
@@ -206,7 +207,7 @@ class SwitchState:
                 "extra": {k: v.tolist() for k, v in self.extra.items()}}
 
     @classmethod
-    def from_json(cls, data: Mapping[str, Any], domain: Domain) -> "SwitchState":
+    def from_json(cls, data: Mapping[str, Any], domain: Domain) -> SwitchState:
         try:
             if len(data["w"][0]) != domain.n_values + 1:
                 raise DomainError(f"switcher state has {len(data['w'][0])} weights, the "
@@ -449,7 +450,7 @@ def make_switcher(name: str, domain: Domain) -> Switcher:
 
 
 def make_strategy(name: str, domain: Domain, variant: str = "table6"
-                  ) -> "Strategy | SwitchingStrategy":
+                  ) -> Strategy | SwitchingStrategy:
     """A learner's strategy by name: a fixed one of Table 6 or a switcher (one interaction at
     a time). The error names every choice."""
     if name in SWITCHERS:

@@ -1,6 +1,6 @@
 """The whole-graph commands stop all they started on SIGTERM and SIGINT (issue 13 item 5).
 
-``timeout 60 playmates demo`` used to leave the 13-process graph running with the launcher
+``timeout 60 playmates demo`` used to leave the whole graph running with the launcher
 re-parented to init. Here the demo, ``physical record`` and ``physical table8 --jobs 2`` are
 signalled once their graphs are up (each process started, the simulated hardware's links made),
 the signal going to the command alone (or through ``timeout``); then nothing they started may
@@ -24,7 +24,9 @@ from support.proctree import assert_none_survive, marker_env, new_marker, starte
 
 pytestmark = pytest.mark.graph
 
-GRAPH_PROCESSES = 13
+#: What graphs/sim.yaml starts: the simulated hardware and, per robot, its hardware and its
+#: learning container (twelve nodes in four processes).
+GRAPH_PROCESSES = 5
 
 
 def start(*args: str, wrap: tuple[str, ...] = ()) -> tuple[Process, str]:

@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import pytest
 from diagnostic_msgs.msg import KeyValue
-from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
 from playmates_ros.qos import RECORDS
 from playmates_ros.records import msg_from_record
+from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
 REAL = range(1, 7)
 

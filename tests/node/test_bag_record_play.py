@@ -219,9 +219,8 @@ def test_rosbag2_record_flags_split_compress_select_pause_and_sim_time(tmp_path)
     """-e/--exclude-topics select, -d splits into <bag>_N.mcap(.zstd), --compression-mode file
     compresses, --start-paused waits for SIGUSR1 (SPACE on a terminal), --use-sim-time stamps with
     /clock; then play -p --remap plays the split, compressed bag under another name once resumed."""
-    from support.processes import TopicListener, start_talker
-
     from playmates.bag.reader import BagReader
+    from support.processes import TopicListener, start_talker
 
     keep, skip = tmp_path / "keep", tmp_path / "paused"
     with start_talker("-p", "topic:=/rec/keep", "-p", "rate:=20.0") as talker, \
@@ -266,9 +265,8 @@ def test_rosbag2_record_flags_split_compress_select_pause_and_sim_time(tmp_path)
 
 
 def test_use_sim_time_stamps_with_the_clock(tmp_path):
-    from support.processes import start_talker
-
     from playmates.bag.reader import BagReader
+    from support.processes import start_talker
 
     path = tmp_path / "sim"
     with start_talker("-p", "topic:=/clock", "-p", "type:=rosgraph_msgs/msg/Clock", "-p", "rate:=50.0",

@@ -9,21 +9,21 @@ poke, as the sound detector would.
 from __future__ import annotations
 
 import json
-import pytest
 import math
 import time
 
-from support.processes import start_node
-
+import pytest
 import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
-from playmates.tools.interfaces import get_message
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
 from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.places import load_playground
 from playmates.perception.camera import load_camera
+from playmates.tools.interfaces import get_message
+from support.processes import start_node
 
 LATCHED = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)

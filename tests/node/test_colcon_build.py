@@ -15,6 +15,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from support.processes import Process, TopicListener, TopicPublisher
 
 ROOT = Path(__file__).resolve().parents[2]

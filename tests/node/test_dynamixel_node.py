@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 
 import pytest
-from support.processes import TopicListener, TopicPublisher, start_node, wait_until
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 from playmates.tools.interfaces import get_message
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates_sim.servos import VirtualBus
+from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 TF_STATIC = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 
-from support.processes import TopicListener, TopicPublisher, start_node, wait_until
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from playmates.domain import physical_domain, physical_environment
-from playmates_ros.records import msg_from_record
 from playmates.tools.interfaces import get_message
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from playmates_ros.records import msg_from_record
+from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
 RECORDS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

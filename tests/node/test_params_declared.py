@@ -13,9 +13,9 @@ import ast
 from pathlib import Path
 
 import yaml
-from support.processes import start_node, start_playmates
 
 from playmates.launch.graph import NodeSpec, load_graph
+from support.processes import start_node, start_playmates
 
 ROOT = Path(__file__).resolve().parents[2]
 NODES = ROOT / "ros_ws" / "src" / "playmates_ros" / "playmates_ros"

@@ -8,14 +8,14 @@ import os
 import cv2
 import numpy as np
 import pytest
-from support.processes import TopicListener, TopicPublisher, start_node, wait_until
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 from playmates.perception.camera import load_camera
 from playmates.perception.images import fill_image, image_to_bgr
 from playmates.tools.interfaces import get_message
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from playmates_sim import audio_synth as synth
 from playmates_sim.render import CameraPose, Lighting, Renderer, SceneObject
+from support.processes import TopicListener, TopicPublisher, start_node, wait_until
 
 CAMERA = load_camera()
 PLAYGROUND = [SceneObject(0.80, 0.36, "green", 0.03, "small-green", "small"),
@@ -179,10 +179,11 @@ def test_microphone_node_says_what_to_install_or_which_devices_exist():
 def test_run_time_parameters_change_the_running_detectors():
     # The parameter callbacks, with the nodes in this process (set_parameters is what the
     # parameter services call on a robot).
-    from playmates.perception.templates import load_templates
-    from playmates_ros.blob_detector import BlobDetectorNode
     import rclpy
     from rclpy.parameter import Parameter
+
+    from playmates.perception.templates import load_templates
+    from playmates_ros.blob_detector import BlobDetectorNode
     from playmates_ros.sound_detector import SoundDetectorNode
 
     rclpy.init(args=[])

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import random
 
-from support.processes import TopicListener, TopicPublisher, start_node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from playmates_ros.records import msg_from_record
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from support.processes import TopicListener, TopicPublisher, start_node
 
 RECORDS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)

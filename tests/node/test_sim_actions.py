@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import time
 
-from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
-
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 OUTCOMES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from support.processes import TopicListener, start_playmates
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
 from playmates.perception.blobs import BlobDetector
 from playmates.perception.camera import load_camera
 from playmates.perception.templates import load_templates
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from support.processes import TopicListener, start_playmates
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -69,8 +69,9 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
 def test_real_time_factor_and_lighting_are_parameters_changeable_while_running(tmp_path):
     import rclpy
     from rclpy.parameter import Parameter
+
     from playmates_sim.bridge import SimBridgeNode
-    from playmates_sim.simulation import Simulation, SimOptions
+    from playmates_sim.simulation import SimOptions, Simulation
 
     sim = Simulation(SimOptions(robots=("jimmy",), rtf=1.0, link_dir=tmp_path, audio=False))
     sim.start()

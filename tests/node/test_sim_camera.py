@@ -10,9 +10,9 @@ from __future__ import annotations
 import time
 
 import pytest
-from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
-
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
 
 NECKS = (0.15, 0.3, 0.45)
 PLAYGROUND = ["large-green", "large-pink", "small-green", "small-pink"]

@@ -17,7 +17,7 @@ from playmates.dynamixel.driver import DONE, FAILED, RobotDriver
 from playmates_sim.bridge import GIL_SWITCH_INTERVAL
 from playmates_sim.faults import FaultSchedule, parse_spec
 from playmates_sim.layout import Pose
-from playmates_sim.simulation import Simulation, SimOptions
+from playmates_sim.simulation import SimOptions, Simulation
 
 SIM_GRAPH_LATENCY_MS = 25.0  # ros_ws/src/playmates_ros/graphs/sim.yaml's latency_ms
 

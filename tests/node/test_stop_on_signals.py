@@ -96,9 +96,10 @@ def test_bag_record_finishes_the_bag(tmp_path, signum):
 
 def _interactions_bag(path: Path, robot: str = "jimmy", n: int = 4) -> None:
     """A bag like `playmates physical record` writes: the learner's interactions and its last predictions."""
+    from rclpy.serialization import serialize_message
+
     from playmates.bag.types import message_definition, type_hash
     from playmates.tools.interfaces import get_message
-    from rclpy.serialization import serialize_message
 
     t0 = QosTime(0, 0)
     qos = Qos(QosHistory.KEEP_LAST, 100, QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL,

@@ -6,8 +6,8 @@ import re
 
 import yaml
 from rclpy.qos import QoSProfile
-from support.processes import TopicListener, start_playmates, start_talker
 
+from support.processes import TopicListener, start_playmates, start_talker
 
 
 def test_topic_list_node_list_and_info_see_a_namespaced_talker():

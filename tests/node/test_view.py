@@ -16,6 +16,7 @@ import socket
 
 import numpy as np
 import pytest
+
 from support.browser import chromium
 from support.processes import TopicPublisher, start_playmates, wait_until
 
@@ -43,8 +44,9 @@ def browser():
 def graph():
     """One DDS participant in this process with the robots' publishers."""
     from playmates_msgs.msg import BehaviourState, BlobArray, Interaction, Saliencies
-    from playmates_ros import qos
     from sensor_msgs.msg import Image
+
+    from playmates_ros import qos
 
     endpoint = TopicPublisher("/jimmy/interactions", Interaction, qos.RECORDS)
     node = endpoint.node

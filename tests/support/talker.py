@@ -17,9 +17,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "ros_ws" / "src" / "playmates_ros"))
-from playmates_ros.spin import run  # noqa: E402
-
 from playmates.tools.interfaces import get_message, message_from_yaml  # noqa: E402
+from playmates_ros.spin import run  # noqa: E402
 
 
 class Talker(Node):

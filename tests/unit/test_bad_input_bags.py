@@ -173,9 +173,8 @@ def test_metadata_message_count_of_the_wrong_type_is_flagged_not_a_traceback(tmp
 
 def test_a_killed_recorders_bag_whose_first_chunk_holds_only_its_channels_is_read(tmp_path):
     """The recorder's first chunk has schemas and channels but no message (its times are 2^63-1..0)."""
-    from rosbags.rosbag2 import StoragePlugin, Writer
-
     from rclpy.serialization import serialize_message
+    from rosbags.rosbag2 import StoragePlugin, Writer
     from std_msgs.msg import String
 
     from playmates.bag.types import message_definition, type_hash

@@ -4,10 +4,9 @@ messages), ``info -t/-v``, ``list``; a bag made with rosbags stands in for a rec
 from __future__ import annotations
 
 import pytest
+from test_bag_files import make_bag  # noqa: E402 - the same two-topic bag
 
 from playmates.cli import main
-
-from test_bag_files import make_bag  # noqa: E402 - the same two-topic bag
 
 
 @pytest.mark.parametrize("argv, message", [

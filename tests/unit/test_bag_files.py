@@ -6,6 +6,8 @@ import shutil
 from pathlib import Path
 
 import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -16,8 +18,6 @@ from playmates.bag.player import Player, parse_remaps
 from playmates.bag.qos import playback_profile, subscription_profile
 from playmates.bag.types import message_definition, type_hash
 from playmates.tools.interfaces import get_message
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
 
 START = 1_700_000_000_000_000_000
 _T0 = QosTime(0, 0)

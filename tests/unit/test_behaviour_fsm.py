@@ -6,14 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from behaviour_rig import IDS, PLAYGROUND, learner_role, make_rig, partner_role, world_sounds
 
-from behaviour_rig import PLAYGROUND, IDS, learner_role, make_rig, partner_role, world_sounds
 from playmates.attention import Saliencies
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.adapters import LearnerRole, interaction_of
-from playmates.behaviour.roles import Choice
 from playmates.behaviour.fsm import FAILURES, Behaviour, Settings, Timeouts
 from playmates.behaviour.navigation import to_odom
+from playmates.behaviour.roles import Choice
 from playmates.behaviour.signals import InteractionOut, Turn, TurnOut, Velocity
 from playmates.domain import physical_domain, physical_environment
 from playmates.strategies import Strategy

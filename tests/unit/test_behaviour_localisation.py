@@ -177,11 +177,12 @@ def test_bad_settings_are_named():
 # ---- in the behaviour machine: a scripted world whose odometry drifts -----------------------
 from dataclasses import dataclass  # noqa: E402
 
-from behaviour_rig import Rig, learner_role  # noqa: E402
+from behaviour_rig import Rig  # noqa: E402
+from behaviour_rig import settings as rig_settings  # noqa: E402
+
+from playmates.behaviour.adapters import LearnerRole  # noqa: E402
 from playmates.behaviour.fsm import Behaviour  # noqa: E402
 from playmates.behaviour.roles import Choice  # noqa: E402
-from behaviour_rig import settings as rig_settings  # noqa: E402
-from playmates.behaviour.adapters import LearnerRole  # noqa: E402
 from playmates.behaviour.signals import ArmCommand  # noqa: E402
 
 #: The rig's detector measures bearing from the base centre and distance from its front at 0.09 m.

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 
 import pytest
-
 from behaviour_rig import PLAYGROUND, Pair, Rig, learner_role, make_rig, partner_role, settings, world_sounds
+
 from playmates.behaviour import BehaviourError
 from playmates.behaviour.fsm import Behaviour
 from playmates.behaviour.persistence import SessionStore

@@ -6,8 +6,8 @@ import random
 
 import numpy as np
 import pytest
-
 from behaviour_rig import IDS, Pair, learner_role, make_rig, partner_role, world_sounds
+
 from playmates.attention import Saliencies
 from playmates.behaviour.adapters import interaction_of
 from playmates.behaviour.signals import Turn, TurnOut

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import pytest
-
 import argparse
 import sys
+
+import pytest
 
 from playmates.dynamixel.cli import register
 from playmates.errors import PlaymatesError

@@ -427,7 +427,7 @@ class Shell:
             text=True, start_new_session=True,
         )
 
-    def __enter__(self) -> "Shell":
+    def __enter__(self) -> Shell:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -455,10 +455,9 @@ def test_servo_bus_crosses_containers_through_the_entrypoints_bridge(tmp_path):
     # container), between the simulated bus (virtual AX-12s behind a pty) and a pty at the
     # robot's device path, over loopback TCP. The SDK on the robot side must find every servo
     # of hw/jimmy.yaml at once, also after the robot side restarts (its container restarting).
-    from support.processes import Process, wait_until
-
     from playmates.dynamixel.bus import Bus
     from playmates.dynamixel.robot import load_robot
+    from support.processes import Process, wait_until
 
     assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
     jimmy = load_robot("jimmy")
@@ -499,10 +498,10 @@ def test_dynamixel_node_drives_the_simulated_robot_through_the_bridge(tmp_path):
     # service runs it), the entry point's bridge on both sides, and the dynamixel node opening
     # the bridged device as in a jimmy container. Reads (joint_states) and writes (a neck
     # action) must both cross.
-    from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
+    from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
     from playmates.tools.interfaces import get_message
-    from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+    from support.processes import TopicListener, TopicPublisher, start_node, start_playmates, wait_until
 
     assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
     port = free_port()
@@ -550,9 +549,9 @@ def test_a_robot_container_graph_explores_the_simulated_world_through_the_bridge
     # point from the simulated hardware of the sim service. Every node must start, and the
     # behaviour must go from observing to approaching an object: it saw one in the simulated
     # camera and drives on the bridged servos.
-    from support.processes import TopicListener, start_playmates, wait_until
-
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    from support.processes import TopicListener, start_playmates, wait_until
 
     assert shutil.which("socat"), "socat is missing: apt-get install socat (scripts/bootstrap.sh installs it)"
     port = free_port()

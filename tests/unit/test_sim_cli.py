@@ -8,13 +8,12 @@ import time
 import pytest
 
 from playmates.cli import build_parser, main
-from playmates.tools.interfaces import get_message
 from playmates_sim import SimError
-from playmates_sim.clock import SimClock
 from playmates_sim.cli import options_from_args
+from playmates_sim.clock import SimClock
 from playmates_sim.ground_truth import objects_message, outcome_message
 from playmates_sim.settings import load_setting
-from playmates_sim.simulation import Simulation, SimOptions
+from playmates_sim.simulation import SimOptions, Simulation
 from playmates_sim.world import Outcome
 
 

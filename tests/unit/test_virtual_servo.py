@@ -11,7 +11,6 @@ import os
 import time
 
 import pytest
-from dynamixel_sdk import port_handler
 from dynamixel_sdk import (
     COMM_RX_CORRUPT,
     COMM_RX_TIMEOUT,
@@ -19,6 +18,7 @@ from dynamixel_sdk import (
     GroupSyncWrite,
     PacketHandler,
     PortHandler,
+    port_handler,
 )
 
 from playmates.dynamixel.control_table import MAX_SPEED_RAD_S, RAD_S_PER_SPEED_UNIT

@@ -33,8 +33,8 @@ from playmates.dynamixel.control_table import (
 )
 from playmates.dynamixel.errors import DynamixelError
 from playmates.dynamixel.kinematics import Odometry, WheelGeometry
-from playmates.dynamixel.port import effective_latency
 from playmates.dynamixel.motion import Phase, Plan, plan
+from playmates.dynamixel.port import effective_latency
 from playmates.dynamixel.protocol import ERR_OVERHEATING, ERR_OVERLOAD, error_names
 from playmates.dynamixel.robot import JointSpec, RobotDescription, WheelSpec
 

@@ -10,15 +10,15 @@ was tuned toward the paper: the thresholds were written before the results were 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy import stats as sstats
 
-from playmates.domain import PHYSICAL_SETTINGS, STUDY_PERCENTAGES
+from playmates.domain import STUDY_PERCENTAGES
 from playmates.experiments import suite
-from playmates.experiments.stats import PAIRS, gap_summary
+from playmates.experiments.stats import gap_summary
 from playmates.strategies import LABELS, NON_SOCIAL, SOCIAL
 from playmates.switching import LABELS as SWITCH
 

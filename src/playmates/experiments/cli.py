@@ -111,7 +111,8 @@ def switching_markdown(study, variant: str) -> str:
     mean recall over the 36 cells."""
     from playmates.experiments.stats import WITHIN, gap_summary
     from playmates.strategies import LABELS, STRATEGIES
-    from playmates.switching import LABELS as SWITCH, SWITCHERS
+    from playmates.switching import LABELS as SWITCH
+    from playmates.switching import SWITCHERS
 
     rows = [r for r in study.switching if r["variant"] == variant]
     head = ("| figure | partner | sweep | level | best fixed strategy | recall | "

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import zlib
 from dataclasses import asdict, dataclass, field, replace
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -118,7 +118,7 @@ def variant_matters(strategy: str) -> bool:
     return strategy == "goal-directed" or "goal-partner" in TABLE6[strategy]
 
 
-@lru_cache(maxsize=None)
+@cache
 def get_domain(name: str, shared_distance: bool = False) -> Domain:
     if name == "study":
         return study_domain(shared_distance)
@@ -127,7 +127,7 @@ def get_domain(name: str, shared_distance: bool = False) -> Domain:
     raise DomainError(f"unknown domain {name!r}; 'study' or 'physical'")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _environment(domain: str, setting: str | None, objects: str, actions: str,
                  shared_distance: bool) -> Environment:
     dom = get_domain(domain, shared_distance)
@@ -166,7 +166,7 @@ class ConditionResult:
     #: strategy choose each interaction (summed when blocks merge)
     extra: dict = field(default_factory=dict)
 
-    def merge(self, other: "ConditionResult") -> "ConditionResult":
+    def merge(self, other: ConditionResult) -> ConditionResult:
         """Join two blocks of repetitions of the same condition (in repetition order)."""
         a, b = (self, other) if self.reps.start < other.reps.start else (other, self)
         if a.reps.stop != b.reps.start:

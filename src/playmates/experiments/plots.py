@@ -257,6 +257,7 @@ def switching(study, variant):
 def switching_gaps(study, variant):
     """The 36-cell table as heat maps: recall minus the best fixed strategy's, in points."""
     from matplotlib.colors import TwoSlopeNorm
+
     from playmates.experiments.stats import WITHIN, gap_summary
 
     rows = _gap_rows(study, variant)

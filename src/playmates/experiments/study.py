@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from playmates.domain import DomainError, STUDY_PERCENTAGES
+from playmates.domain import STUDY_PERCENTAGES, DomainError
 from playmates.experiments import runner, suite
 from playmates.experiments.core import Condition, ConditionResult
 from playmates.experiments.stats import anova_table, gap_table, ttest_table
@@ -62,7 +62,7 @@ class Study:
     def conditions(self) -> list[Condition]:
         return suite.plan(self.items)
 
-    def run(self) -> "Study":
+    def run(self) -> Study:
         t0 = time.perf_counter()
         played = runner.run(self.conditions(), self.seed, self.reps, self.processes,
                             self.progress)

@@ -9,9 +9,9 @@ import shlex
 import sys
 from pathlib import Path
 
-from playmates.launch.graph import Graph, NodeSpec, find_graph, load_graph, read_graph
 from playmates.launch.dds import local_environment
 from playmates.launch.errors import LaunchError
+from playmates.launch.graph import Graph, NodeSpec, find_graph, load_graph, read_graph
 from playmates.launch.supervisor import CRASH_LOOP, CRASH_WINDOW, Supervisor
 
 EPILOG = """\

@@ -21,7 +21,6 @@ from pathlib import Path
 
 import rclpy
 from playmates_msgs.msg import Interaction, InteractionAck, Predictions
-from playmates_ros.qos import MODEL, RECORDS, reliable
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -32,6 +31,7 @@ from playmates.bag.reader import BagReader
 from playmates.launch.dds import local_environment
 from playmates.launch.supervisor import pdeathsig
 from playmates.session import SessionError
+from playmates_ros.qos import MODEL, RECORDS, reliable
 
 
 @dataclass

@@ -131,7 +131,7 @@ async def serve(args: argparse.Namespace) -> int:
         while not stop.is_set():
             try:
                 await asyncio.wait_for(stop.wait(), 0.5)
-            except asyncio.TimeoutError:
+            except TimeoutError:
                 pass
             if player is not None and player.poll() is not None:
                 print(f"playmates view: the bag ended (player exit {player.returncode}); the page stays "

@@ -27,8 +27,6 @@ from playmates_msgs.msg import (
     SoundEvent,
     Turn,
 )
-from playmates_ros import qos
-from playmates_ros.records import record_from_msg
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -39,6 +37,8 @@ from sensor_msgs.msg import Image
 
 from playmates.view import ViewError
 from playmates.view.state import ViewState
+from playmates_ros import qos
+from playmates_ros.records import record_from_msg
 
 __all__ = ["EXECUTORS", "ViewNode", "image_array"]
 

@@ -146,8 +146,9 @@ def load_for_launch(graph_name: str, configurations: dict[str, str], share: Path
 
 def generate_graph_launch_description(default_graph: str | None = None):  # pragma: no cover - needs ROS 2
     """A LaunchDescription that starts the graph named by the ``graph`` launch argument."""
-    from launch import LaunchDescription
     from launch.actions import DeclareLaunchArgument, OpaqueFunction
+
+    from launch import LaunchDescription
 
     actions = [
         DeclareLaunchArgument(

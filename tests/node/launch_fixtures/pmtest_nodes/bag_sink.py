@@ -6,10 +6,11 @@ Usage: python -m pmtest_nodes.bag_sink TOPIC TYPE [reliable|best_effort] [transi
 import sys
 import time
 
-from playmates.tools.interfaces import get_message
-from playmates_ros.spin import run
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from playmates.tools.interfaces import get_message
+from playmates_ros.spin import run
 
 
 class Sink(Node):

@@ -11,9 +11,10 @@ import sys
 import time
 
 import rclpy
-from playmates.tools.interfaces import get_message
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+
+from playmates.tools.interfaces import get_message
 
 String = get_message("std_msgs/msg/String")
 BlobArray = get_message("playmates_msgs/msg/BlobArray")

@@ -1,11 +1,10 @@
 """Prints its command line as JSON, then waits for SIGINT: shows what the launcher passed."""
 
 import json
+import os
 import signal
 import sys
 import time
-
-import os
 
 print("ARGV " + json.dumps(sys.argv[1:]), flush=True)
 print("ENV ROS_AUTOMATIC_DISCOVERY_RANGE=" + os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", ""), flush=True)

@@ -1,8 +1,9 @@
 """A demo listener: prints every std_msgs/String it hears on ``chatter``."""
 
+from rclpy.node import Node
+
 from playmates.tools.interfaces import get_message
 from playmates_ros.spin import run
-from rclpy.node import Node
 
 String = get_message("std_msgs/msg/String")
 

@@ -1,8 +1,9 @@
 """A demo talker: publishes std_msgs/String 'hello N' on ``chatter`` at 20 Hz."""
 
+from rclpy.node import Node
+
 from playmates.tools.interfaces import get_message
 from playmates_ros.spin import run
-from rclpy.node import Node
 
 String = get_message("std_msgs/msg/String")
 
