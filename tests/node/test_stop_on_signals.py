@@ -6,7 +6,7 @@ survive: they are found by ancestry while it runs and by an environment marker a
 (tests/support/proctree.py), so a child re-parented to init is found too. The console gets a
 line or two, never a traceback; the servo links and temporary folders the command made are
 gone. The whole-graph commands (demo, physical record and table8) are in
-tests/graph/test_stop_on_signals.py.
+tests/graph/test_graph_stops_on_signals.py.
 """
 
 from __future__ import annotations

@@ -155,9 +155,16 @@ def _one_line(exc: BaseException) -> str:
 _interrupted: list[int] = []
 
 
+#: True once the nodes spin: rclpy's handler has shut the context down by then, which ends the
+#: spin loop by itself; a KeyboardInterrupt raised into a callback would instead be logged by
+#: the EventsExecutor as a FATAL "Exception in 'subscriptions' callback" with its traceback.
+_spinning: list[bool] = [False]
+
+
 def _on_sigint(signum: int, frame: object) -> None:
     _interrupted.append(signum)
-    raise KeyboardInterrupt
+    if not _spinning[0]:
+        raise KeyboardInterrupt  # still starting: importing or building a node
 
 
 def _executor(kind: str) -> Executor:
@@ -215,6 +222,7 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             executor.add_node(node)
         # spin_once in a loop, not spin(): the EventsExecutor's spin() does not return when a
         # signal shuts the context down.
+        _spinning[0] = True
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
