@@ -467,11 +467,14 @@ def update_rows(sal: np.ndarray, domain: Domain, choice: np.ndarray, u: np.ndarr
     """Apply to each row of ``sal`` the Table 6 rule of its chosen strategy (``choice``:
     indices into STRATEGIES), through :func:`playmates.strategies.update_batch`."""
     new = np.array(sal, dtype=float, copy=True)
+
+    def pick(side, rows):
+        return None if side is None else tuple(np.asarray(x)[rows] for x in side)
+
     for k in np.unique(choice):
         rows = np.flatnonzero(choice == k)
-        pick = (lambda side: None if side is None else tuple(np.asarray(x)[rows] for x in side))
-        new[rows] = update_batch(sal[rows], domain, STRATEGIES[int(k)], u[rows], pick(own),
-                                 pick(partner), variant)
+        new[rows] = update_batch(sal[rows], domain, STRATEGIES[int(k)], u[rows], pick(own, rows),
+                                 pick(partner, rows), variant)
     return new
 
 

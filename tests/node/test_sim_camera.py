@@ -36,14 +36,14 @@ def test_blob_detector_sees_every_object_from_home_at_each_neck_angle(tmp_path, 
             for i, neck in enumerate(NECKS, start=1):
                 action.publish(action.type(id=i, primitive="neck", angle=neck))
 
-                def arrived():
+                def arrived(i=i):
                     status.spin_for(0.05)
                     return any(s.id == i and s.state == DONE for s in status.messages)
 
                 wait_until(arrived, timeout=20, what=f"neck at {neck}")
                 since = time.monotonic()
 
-                def frame():
+                def frame(since=since, neck=neck):
                     blobs.spin_for(0.1)
                     fresh = [m for m, t in zip(blobs.messages, blobs.stamps)
                              if t > since and abs(m.neck_angle - neck) < 0.03]

@@ -100,17 +100,19 @@ class Study:
                                             tuple(SWITCHERS), v)
             if self.has("fig3"):
                 self.anova += anova_table(
-                    lambda sw, p, s: self.values("fig3", sw, p, s, v), "table5",
+                    lambda sw, p, s, v=v: self.values("fig3", sw, p, s, v), "table5",
                     ("objects", "actions"), NON_SOCIAL, lambda sw, s: None, v)
             for fig, name in suite.FIGURE_PARTNERS.items():
                 if not self.has(fig):
                     continue
-                partner_of = (lambda sw, s, n=name: f"focused-{sw}" if n == "focused" else n)
+                def partner_of(sw, s, n=name):
+                    return f"focused-{sw}" if n == "focused" else n
+
                 self.anova += anova_table(
-                    lambda sw, p, s, f=fig: self.values(f, sw, p, s, v), fig,
+                    lambda sw, p, s, f=fig, v=v: self.values(f, sw, p, s, v), fig,
                     ("objects", "actions"), SOCIAL, partner_of, v)
                 self.ttests += ttest_table(
-                    lambda sw, p, s, f=fig: self.values(f, sw, p, s, v), fig,
+                    lambda sw, p, s, f=fig, v=v: self.values(f, sw, p, s, v), fig,
                     ("objects", "actions"), partner_of, v)
 
     def has(self, experiment: str) -> bool:
