@@ -25,8 +25,8 @@ def test_fast_poke_rattles_slow_poke_does_not_and_grasps_are_classified_by_width
                          "--place", "jimmy=small-green:close", "--link-dir", str(tmp_path)) as sim:
         sim.wait_for_line("jimmy: servo port", timeout=45)
         with start_node("dynamixel", "-r", "__ns:=/jimmy", "-p", "robot:=jimmy", "-p", f"port:={link}",
-                        "-p", "use_sim_time:=true") as dxl, \
-             start_node("sound_detector", "-r", "__ns:=/jimmy", "-p", "use_sim_time:=true") as detector, \
+                        "-p", "use_sim_time:=true"), \
+             start_node("sound_detector", "-r", "__ns:=/jimmy", "-p", "use_sim_time:=true"), \
              TopicListener("/jimmy/arm/status", "playmates_msgs/msg/ArmStatus", RELIABLE) as status, \
              TopicListener("/jimmy/sound_events", "playmates_msgs/msg/SoundEvent", RELIABLE) as sounds, \
              TopicListener("/sim/ground_truth/outcomes", "playmates_msgs/msg/GroundTruthOutcome", OUTCOMES) as truth, \

@@ -110,7 +110,7 @@ def load_mutation(tmp: Path, loader: Callable[[Path], Any], data: Any, label: st
 @pytest.mark.parametrize("kind", [k for k in KINDS if k not in ("hw robot YAML", "colours")])
 def test_no_mutation_of_a_config_file_ends_in_a_traceback(kind, tmp_path):
     source, loader, strict = KINDS[kind]
-    for name, raw in RAW_FILES:
+    for _name, raw in RAW_FILES:
         path = tmp_path / "raw.yaml"
         path.write_bytes(raw)
         with pytest.raises(PlaymatesError):
@@ -136,7 +136,7 @@ def test_no_mutation_of_a_robot_colours_or_graph_file_ends_in_a_traceback(tmp_pa
 
 def test_raw_garbage_robot_and_colours_files_are_clear_errors(tmp_path):
     for loader in (load_robot, load_templates):
-        for name, raw in RAW_FILES:
+        for _name, raw in RAW_FILES:
             path = tmp_path / "raw.yaml"
             path.write_bytes(raw)
             with pytest.raises(PlaymatesError, match="raw.yaml"):

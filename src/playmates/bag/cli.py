@@ -447,12 +447,12 @@ def _record_options(args: argparse.Namespace, uri: str) -> Any:
         if not sep or not key:
             raise _error(f"--custom-data {pair!r} is not KEY=VALUE.")
         custom[key] = value
-    try:
-        for flag, pattern in (("--regex", args.regex), ("--exclude-regex", args.exclude_regex)):
-            if pattern:
+    for flag, pattern in (("--regex", args.regex), ("--exclude-regex", args.exclude_regex)):
+        if pattern:
+            try:
                 re.compile(pattern)
-    except re.error as exc:
-        raise _error(f"{flag} {pattern!r} is not a regular expression: {exc}") from None
+            except re.error as exc:
+                raise _error(f"{flag} {pattern!r} is not a regular expression: {exc}") from None
     return RecordOptions(
         topics=tuple(args.topics), all_topics=args.all or args.all_topics, topic_types=tuple(args.topic_types),
         regex=args.regex, exclude_regex=args.exclude_regex, exclude_topics=tuple(args.exclude_topics or ()),

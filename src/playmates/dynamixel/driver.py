@@ -284,7 +284,6 @@ class RobotDriver:
     def tick(self, now: float) -> None:
         """One control cycle at time ``now`` (seconds of the owner's clock)."""
         with self.lock:
-            dt = 0.0 if self._last_tick is None else max(0.0, now - self._last_tick)
             self._last_tick = now
             self._read_all(now)
             self._reconcile_wheels(now)

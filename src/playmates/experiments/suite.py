@@ -149,7 +149,7 @@ def items(experiment: str, variants: tuple[str, ...] = ("table6",), **extra) -> 
         return out
     if experiment == "switching":
         out = []
-        for fig, name in FIGURE_PARTNERS.items():
+        for _fig, name in FIGURE_PARTNERS.items():
             partner_of = (lambda sw: f"focused-{sw}") if name == "focused" else (lambda sw, n=name: n)
             for it in _sweeps("switching", tuple(SWITCHERS), partner_of, variants, extra=extra):
                 out.append(it)
