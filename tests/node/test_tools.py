@@ -65,9 +65,9 @@ def test_hz_reports_the_talker_rate():
         with start_playmates("topic", "hz", "/fast") as hz:
             line = hz.wait_for_line(r"average rate: \d", timeout=20)
             hz.wait_for_line(r"average rate: \d", timeout=10, start=hz.lines.index(line) + 1)
-    rates = [float(m.group(1)) for m in (re.match(r"average rate: ([\d.]+)", l) for l in hz.stdout_lines) if m]
+    rates = [float(m.group(1)) for m in (re.match(r"average rate: ([\d.]+)", printed) for printed in hz.stdout_lines) if m]
     assert 8.0 < rates[-1] < 30.0, rates  # 20 Hz, with slack for a loaded machine
-    assert any(re.match(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", l) for l in hz.stdout_lines)
+    assert any(re.match(r"\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+", printed) for printed in hz.stdout_lines)
 
 
 def test_list_verbose_type_find_and_info_print_as_ros2():

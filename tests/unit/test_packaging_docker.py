@@ -373,7 +373,7 @@ def console_scripts() -> set[str]:
 def test_entrypoint_sim_command_is_accepted_by_the_playmates_cli():
     from playmates.cli import build_parser
 
-    line = next(l for l in ENTRYPOINT.read_text().splitlines() if "exec playmates sim" in l)
+    line = next(text for text in ENTRYPOINT.read_text().splitlines() if "exec playmates sim" in text)
     words = shlex.split(with_defaults(line.strip().replace('"${robots[@]}"', "jimmy jenny").replace('"$@"', "")
                                       .replace('"$links"', "/run/playmates")))
     assert words[:3] == ["exec", "playmates", "sim"]

@@ -64,12 +64,12 @@ class ColourTemplate:
 
     def __post_init__(self) -> None:
         where = f"colour template {self.name!r}"
-        for field, (low, high) in PARAMETER_FIELDS.items():
-            value = getattr(self, field)
+        for param, (low, high) in PARAMETER_FIELDS.items():
+            value = getattr(self, param)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-                raise PerceptionError(f"{where}: {field} must be an integer, got {value!r}")
+                raise PerceptionError(f"{where}: {param} must be an integer, got {value!r}")
             if not low <= value <= high:
-                raise PerceptionError(f"{where}: {field}={value} is outside {low}..{high}")
+                raise PerceptionError(f"{where}: {param}={value} is outside {low}..{high}")
         for low, high in (("saturation_min", "saturation_max"), ("value_min", "value_max"),
                           ("area_min", "area_max")):
             if getattr(self, low) > getattr(self, high):
