@@ -45,8 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--setting", default=DEFAULTS.setting,
                    help="the world's setting, Sect. 6.2 (default %(default)s; see playmates sim --list-settings)")
     p.add_argument("--strategy", default=DEFAULTS.strategy,
-                   help="Jimmy's exploration strategy: one of Table 6 (%s) or a switcher (%s); default %%(default)s"
-                   % (", ".join(STRATEGIES), ", ".join(SWITCHERS)))
+                   help=f"Jimmy's exploration strategy: one of Table 6 ({', '.join(STRATEGIES)}) "
+                        f"or a switcher ({', '.join(SWITCHERS)}); default %(default)s")
     p.add_argument("--partner-behaviour", default=DEFAULTS.partner_behaviour,
                    help="Jenny's demonstration policy (default %(default)s: she always shows the goal)")
     p.add_argument("--budget", type=int, default=DEFAULTS.budget, help="interactions each (default %(default)s)")

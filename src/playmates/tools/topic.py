@@ -367,7 +367,7 @@ def _topic_hz(args: argparse.Namespace) -> int:
             rate = 1.0 / mean if mean > 0.0 else 0
             std = math.sqrt(sum((x - mean) ** 2 for x in times) / n)
             state["printed"] = state["tn"]
-            print("average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %s"
+            print("average rate: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %s"  # noqa: UP031 - ros2's own format
                   % (rate * 1e9, min(times) * 1e-9, max(times) * 1e-9, std * 1e-9, n), flush=True)
     except KeyboardInterrupt:
         pass
@@ -481,7 +481,7 @@ def _topic_delay(args: argparse.Namespace) -> int:
                 std = math.sqrt(sum((x - mean) ** 2 for x in delays) / n)
                 low, high = min(delays), max(delays)
                 state["printed"] = state["tn"]
-            print("average delay: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %s"
+            print("average delay: %.3f\n\tmin: %.3fs max: %.3fs std dev: %.5fs window: %s"  # noqa: UP031 - ros2's own format
                   % (mean * 1e-9, low * 1e-9, high * 1e-9, std * 1e-9, n), flush=True)
     except KeyboardInterrupt:
         pass
@@ -550,7 +550,7 @@ def _topic_pub(args: argparse.Namespace) -> int:
                 stamp.sec, stamp.nanosec = now.sec, now.nanosec
             count += 1
             if args.print and count % args.print == 0:
-                print("publishing #%d: %r\n" % (count, msg), flush=True)
+                print("publishing #%d: %r\n" % (count, msg), flush=True)  # noqa: UP031 - ros2's own format
             pub.publish(msg)
             if times and count >= times:
                 break
