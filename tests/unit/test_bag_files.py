@@ -177,7 +177,7 @@ def test_reindex_rewrites_a_truncated_bag_that_rosbags_then_opens(bag):
     mcap = path / "session.mcap"
     mcap.write_bytes(mcap.read_bytes()[:-2000])
     (path / "metadata.yaml").unlink()
-    with pytest.raises(Exception):  # rosbags alone cannot open it
+    with pytest.raises(FileNotFoundError):  # rosbags alone cannot open it
         with AnyReader([path]):
             pass
     info = reindex(path)
