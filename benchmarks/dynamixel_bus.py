@@ -68,7 +68,8 @@ def measure(bus: Bus, ids: list[int], seconds: float, label: str) -> float:
         bus.read_item(i, "present_position")  # warm up
     cycles = 0
     start = time.perf_counter()
-    with tqdm(total=round(seconds, 1), desc=label, unit="s", leave=False, mininterval=0.5, disable=None, bar_format="{desc}: {bar} {n:.1f}/{total} s") as bar:
+    with tqdm(total=round(seconds, 1), desc=label, unit="s", leave=False, mininterval=0.5, disable=None,
+              bar_format="{desc}: {bar} {n:.1f}/{total} s") as bar:
         while (now := time.perf_counter()) - start < seconds:
             try:
                 bus.sync_write(("goal_position", "moving_speed"), goals)

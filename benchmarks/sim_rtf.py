@@ -114,7 +114,8 @@ def run_case(name: str, seconds: float, options: SimOptions, moving: bool, dds: 
         frames = planned - overruns  # drawn in the worker, not returned by step()
         print(f"{'':22s} render worker drew {planned - overruns} of about {planned} planned frames "
               f"({overruns} dropped)")
-    extra = f", {frames / seconds:.1f} frames/s and {chunks * options_block(options) / seconds:.0f} audio samples/s (both robots) per sim second" if frames or chunks else ""
+    extra = (f", {frames / seconds:.1f} frames/s and {chunks * options_block(options) / seconds:.0f} audio samples/s "
+             "(both robots) per sim second") if frames or chunks else ""
     print(f"{name:22s} real-time factor {rtf:6.2f}  ({seconds:.0f} sim s in {wall:.2f} wall s{extra})", flush=True)
     return rtf
 

@@ -175,7 +175,8 @@ def main() -> int:
                   flush=True)
 
     print(f"\nwhole two-robot graph, one session of {args.budget} rounds asked at rtf {args.rtf:g}:")
-    graphs = {"imitation (Cyclone DDS)": STACKS["imitation (Cyclone DDS)"], "rclpy (Fast DDS + profile)": {"PLAYMATES_BACKEND": "rclpy"}}
+    graphs = {"imitation (Cyclone DDS)": STACKS["imitation (Cyclone DDS)"],
+              "rclpy (Fast DDS + profile)": {"PLAYMATES_BACKEND": "rclpy"}}
     rows = {}
     for name, env in graphs.items():
         r = session(env, args.budget, args.rtf, domain)

@@ -169,7 +169,8 @@ def knock(rng: np.random.Generator, sample_rate: int, knocks: int = 3, level_dbf
         thud = np.zeros(len(tail))
         for _ in range(int(rng.integers(3, 6))):
             f = rng.uniform(150, 900)
-            thud += rng.uniform(0.3, 1.0) * np.sin(2 * np.pi * f * tail + rng.uniform(0, 2 * np.pi)) * np.exp(-tail / rng.uniform(0.008, 0.04))
+            thud += (rng.uniform(0.3, 1.0) * np.sin(2 * np.pi * f * tail + rng.uniform(0, 2 * np.pi))
+                     * np.exp(-tail / rng.uniform(0.008, 0.04)))
         click = int(0.0006 * sample_rate) + 1
         thud[:click] += rng.normal(0, 0.6, click)
         start = int(t * sample_rate)

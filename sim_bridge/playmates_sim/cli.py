@@ -80,7 +80,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="never hold sim time for a dynamixel node that falls behind (default: hold while it is "
                    "silent for more than 0.15 sim s, at most 2 s)")
     p.add_argument("--seed", type=int, default=0, help="seed of noise, rattles and probabilistic faults")
-    p.add_argument("-v", "--verbose", action="store_true", help="also log the info messages of the virtual servos and the runtime (outcomes and faults are always logged)")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="also log the info messages of the virtual servos and the runtime "
+                        "(outcomes and faults are always logged)")
     p.set_defaults(func=main)
 
 

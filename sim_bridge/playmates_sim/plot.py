@@ -54,7 +54,8 @@ def plot_setting(setting: Setting, models: dict[str, RobotModel], out: Path) -> 
     ax.set_ylim(min(ys) - 0.3, max(ys) + 0.3)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(f"{setting.name}: sound-makers ringed; dotted: where the base centre stands to act close, middle, far", fontsize=9)
+    ax.set_title(f"{setting.name}: sound-makers ringed; dotted: where the base centre stands to act close, middle, far",
+                 fontsize=9)
     ax.grid(alpha=0.3)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)

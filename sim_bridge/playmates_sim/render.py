@@ -467,7 +467,8 @@ class Renderer:
         return self._noise[start:start + size].reshape(shape)
 
     def _draw_sphere(self, image: np.ndarray, labels: np.ndarray, gain: np.ndarray, centre: np.ndarray,
-                     radius: float, colour: np.ndarray, light: np.ndarray, index: int, ambient: float) -> tuple[int, tuple[int, int, int, int] | None]:
+                     radius: float, colour: np.ndarray, light: np.ndarray, index: int,
+                     ambient: float) -> tuple[int, tuple[int, int, int, int] | None]:
         cam = self.camera
         if centre[2] <= radius * 1.01:
             return 0, None  # touching or behind the camera: nothing sensible to draw

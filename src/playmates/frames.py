@@ -18,7 +18,8 @@ each prefixed with the robot's name so that two robots share one /tf: ``jimmy/od
 ``map`` (REP 105's world-fixed frame, the playground) is shared by both robots. The map -> odom
 transform is the home pose, fixed: the behaviour's re-localisation from the objects' known places
 (playmates.behaviour) is not published. odom -> base_link and the two joint transforms change with
-the robot and go on /tf; map -> odom and the camera's two are fixed and go on /tf_static. :func:`camera_info` is sensor_msgs/CameraInfo's content for the camera model at the
+the robot and go on /tf; map -> odom and the camera's two are fixed and go on /tf_static.
+:func:`camera_info` is sensor_msgs/CameraInfo's content for the camera model at the
 published resolution. Nothing here imports ROS; the nodes turn these into messages.
 """
 

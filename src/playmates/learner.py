@@ -21,8 +21,8 @@ interactions. Here:
 A training set with a single class predicts that class everywhere (what LibSVM does), for
 every classifier. The "confidence of sound" is the SVM's decision value ``w.x + b``, naive
 Bayes' log-odds or the tree's probability of sound; a pair is predicted to sound when its
-confidence is above ``Model.threshold`` (0, 0 and 0.5). ``class_weight="balanced"`` reweights the classes (optional; the paper does
-not weight).
+confidence is above ``Model.threshold`` (0, 0 and 0.5). ``class_weight="balanced"`` reweights
+the classes (optional; the paper does not weight).
 """
 
 from __future__ import annotations

@@ -162,7 +162,8 @@ def test_death_of_a_required_process_is_reported_and_stops_the_rest(tmp_path, la
     other = pid_of(launcher, "other")
     assert launcher.finish() == 1
     died = [line for line in launcher.err if "process has died" in line]
-    assert len(died) == 1 and re.match(r"\[ERROR\] \[camera\]: process has died \[pid \d+, exit code 3, cmd '.*crasher 3 0.3'\]", died[0])
+    assert len(died) == 1 and re.match(
+        r"\[ERROR\] \[camera\]: process has died \[pid \d+, exit code 3, cmd '.*crasher 3 0.3'\]", died[0])
     report = "\n".join(launcher.err)
     assert re.search(r"last lines:\n(    .*\n)*    fatal: camera unplugged", report)
     assert "[camera] fatal: camera unplugged" in launcher.err  # stderr stays stderr, prefixed
@@ -252,7 +253,8 @@ def test_a_graph_that_cannot_start_starts_nothing(tmp_path, launch):
 
 
 def test_bad_arguments_are_refused_before_anything_starts(tmp_path, launch):
-    graph = graph_file(tmp_path, "arguments: {robot: jimmy}\nnodes:\n  - {name: a, command: [python, -m, pmtest_nodes.sleeper]}\n")
+    graph = graph_file(tmp_path,
+                       "arguments: {robot: jimmy}\nnodes:\n  - {name: a, command: [python, -m, pmtest_nodes.sleeper]}\n")
     launcher = launch(graph, "robto:=jenny")
     assert launcher.finish() == 1
     assert any("no argument 'robto' (did you mean 'robot'?)" in line for line in launcher.err)

@@ -27,7 +27,8 @@ def test_bridge_publishes_clock_cameras_audio_and_the_object_table(tmp_path):
                          "--fault", "dark_frames:jenny:at=0:duration=1000") as sim:
         sim.wait_for_line("jenny: servo port", timeout=45)
         assert (tmp_path / "jimmy" / "ttyDXL").is_symlink()
-        with TopicListener("/clock", "rosgraph_msgs/msg/Clock", QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)) as clock, \
+        with TopicListener("/clock", "rosgraph_msgs/msg/Clock",
+                           QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)) as clock, \
              TopicListener("/jimmy/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as jimmy_cam, \
              TopicListener("/jenny/camera/image_raw", "sensor_msgs/msg/Image", qos_profile_sensor_data) as jenny_cam, \
              TopicListener("/jimmy/audio", "playmates_msgs/msg/AudioChunk", QoSProfile(depth=50)) as audio, \

@@ -49,5 +49,6 @@ def test_blob_detector_sees_every_object_from_home_at_each_neck_angle(tmp_path, 
                              if t > since and abs(m.neck_angle - neck) < 0.03]
                     return fresh[-1] if len(fresh) >= 2 else None  # the second: drawn after the neck arrived
 
-                seen = sorted(f"{b.size_class}-{b.colour}" for b in wait_until(frame, timeout=15, what=f"blobs at neck {neck}").blobs)
+                seen = sorted(f"{b.size_class}-{b.colour}"
+                              for b in wait_until(frame, timeout=15, what=f"blobs at neck {neck}").blobs)
                 assert seen == PLAYGROUND, f"{robot} at neck {neck}: {seen}"

@@ -171,7 +171,8 @@ def test_topic_pub_stops(signum):
 def test_the_marker_finds_a_child_that_escaped_to_init(tmp_path):
     # The check itself must be able to fail: a grandchild re-parented to init is found.
     marker = new_marker()
-    code = "import subprocess, sys; subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)'], start_new_session=True)"
+    code = ("import subprocess, sys; "
+            "subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)'], start_new_session=True)")
     proc = Process([sys.executable, "-c", code], env=marker_env(marker))
     proc.wait_exit(30)
     with pytest.raises(AssertionError, match="outlived the command"):

@@ -63,7 +63,8 @@ def wait_until(predicate: Callable[[], Any], timeout: float = 10.0, interval: fl
 class Process:
     """A child process whose stdout and stderr are collected line by line."""
 
-    def __init__(self, argv: list[str], *, env: dict[str, str] | None = None, name: str | None = None, cwd: str | Path | None = None) -> None:
+    def __init__(self, argv: list[str], *, env: dict[str, str] | None = None, name: str | None = None,
+                 cwd: str | Path | None = None) -> None:
         self.argv = list(argv)
         self.name = name or Path(argv[0]).name
         full_env = dict(os.environ)

@@ -30,7 +30,8 @@ CASES: dict[str, list[tuple[list[str], int, str]]] = {
                                      r"act3-obj25, act3-obj50, .*, or a setting file \(\.yaml\)"),
         (["--partner-behaviour", "nosuch"], 1, r"--partner-behaviour 'nosuch' does not exist; the partner behaviours "
                                                r"\(Table 7, and goal-only\): same-goal, .*goal-only"),
-        (["--rtf", "-1"], 1, r"--rtf must be a positive number up to 1000 \(sim seconds per wall second, e\.g\. 1\.5\), got -1\.0"),
+        (["--rtf", "-1"], 1, r"--rtf must be a positive number up to 1000 \(sim seconds per wall second, e\.g\. 1\.5\), "
+                             r"got -1\.0"),
         (["--rtf", "0"], 1, r"--rtf must be a positive number"),
         (["--rtf", "nan"], 1, r"--rtf must be a positive number .* got nan"),
         (["--rtf", "fast"], 2, r"argument --rtf: invalid float value: 'fast'"),

@@ -237,7 +237,8 @@ def test_audio_file_without_a_detector_section_is_refused_not_defaulted(tmp_path
 
 def test_audio_unknown_sections_and_bad_microphone_values_are_named(tmp_path):
     path = write(tmp_path, HW / "audio.yaml", lambda d: d.update(detecter=d["detector"]), "audio.yaml")
-    with pytest.raises(PerceptionError, match=r"unknown section\(s\) detecter; an audio settings file has microphone and detector"):
+    with pytest.raises(PerceptionError,
+                       match=r"unknown section\(s\) detecter; an audio settings file has microphone and detector"):
         load_audio_config(path)
     path = write(tmp_path, HW / "audio.yaml", lambda d: d["microphone"].update(channels=math.nan), "audio.yaml")
     with pytest.raises(PerceptionError, match=r"microphone.channels must be a whole number >= 1, got nan"):

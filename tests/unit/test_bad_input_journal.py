@@ -256,7 +256,8 @@ def test_a_torn_tail_is_kept_aside_and_named(tmp_path, caplog):
     (lambda r: _set(r, "sound", "false"), r"jimmy#1 not journalled: 'sound' must be true or false \(a boolean\), got 'false'"),
     (lambda r: _set(r, "parameters", [("speed", "fast"), ("distance", "close"), ("speed", "slow")]),
      r"jimmy#1 not journalled: 'parameters' gives 'speed' twice \('fast' and 'slow'\)"),
-    (lambda r: _set(r, "object_id", "x" * 100_000), r"jimmy#1 not journalled: 'object_id' is 100000 characters long; at most 256"),
+    (lambda r: _set(r, "object_id", "x" * 100_000),
+     r"jimmy#1 not journalled: 'object_id' is 100000 characters long; at most 256"),
     (lambda r: _set(r, "strategy", "x" * 20_000_000), r"jimmy#1 not journalled: 'strategy' is 20000000 characters long"),
     (lambda r: _set(r, "robot", "jenny"), r"jenny#1 not journalled: it is 'jenny''s record; only 'jimmy''s are taken here"),
 ])

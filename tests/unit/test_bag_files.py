@@ -128,13 +128,16 @@ def test_corrupted_metadata_is_a_clear_error(bag):
     meta.write_text("something_else: 1\n")
     with pytest.raises(BagError, match=r"metadata.yaml has no 'rosbag2_bagfile_information'"):
         BagReader(path)
-    meta.write_text("rosbag2_bagfile_information: {version: 9, storage_identifier: mcap, relative_file_paths: [gone.mcap], topics_with_message_count: []}\n")
+    meta.write_text("rosbag2_bagfile_information: {version: 9, storage_identifier: mcap, relative_file_paths: [gone.mcap], "
+                    "topics_with_message_count: []}\n")
     with pytest.raises(BagError, match=r"the storage file\(s\) gone.mcap listed in metadata.yaml are missing"):
         BagReader(path)
-    meta.write_text("rosbag2_bagfile_information: {version: 9, storage_identifier: mcap, relative_file_paths: , topics_with_message_count: []}\n")
+    meta.write_text("rosbag2_bagfile_information: {version: 9, storage_identifier: mcap, relative_file_paths: , "
+                    "topics_with_message_count: []}\n")
     with pytest.raises(BagError, match=r"'relative_file_paths' must list the storage files, got None"):
         BagReader(path)
-    meta.write_text("rosbag2_bagfile_information: {version: 9, storage_identifier: mcap, relative_file_paths: [session.mcap], topics_with_message_count: [{message_count: 3}]}\n")
+    meta.write_text("rosbag2_bagfile_information: {version: 9, storage_identifier: mcap, relative_file_paths: [session.mcap], "
+                    "topics_with_message_count: [{message_count: 3}]}\n")
     with pytest.raises(BagError, match=r"metadata.yaml: a topic entry is malformed \(KeyError: 'topic_metadata'\)"):
         BagReader(path)
 

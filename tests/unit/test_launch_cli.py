@@ -12,7 +12,8 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "src" / "playmates" / "launch" /
 def test_show_args_lists_defaults_choices_and_descriptions(capsys):
     assert main([str(EXAMPLE), "--show-args"]) == 0
     out = capsys.readouterr().out
-    assert "    'robots':\n        the robots to start nodes for (space- or comma-separated)\n        (default: 'jimmy jenny')" in out
+    assert ("    'robots':\n        the robots to start nodes for (space- or comma-separated)\n"
+            "        (default: 'jimmy jenny')") in out
     assert "Valid choices are: true, false" in out
 
 

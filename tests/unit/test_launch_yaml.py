@@ -25,7 +25,8 @@ def _shape(entry):
     return ("process", entry.name, entry.command, entry.required, entry.respawn)
 
 
-@pytest.mark.parametrize("arguments", [[], ["role:=partner", "robot:=jenny", "partner:=jimmy", "camera:=1", "environment:=act3-obj50"]])
+@pytest.mark.parametrize("arguments", [[], ["role:=partner", "robot:=jenny", "partner:=jimmy", "camera:=1",
+                                            "environment:=act3-obj50"]])
 def test_the_robot_launch_file_starts_what_the_robot_graph_starts(arguments):
     launch = ROOT / "ros_ws" / "src" / "playmates_ros" / "launch" / "robot.launch.yaml"
     from_yaml, from_graph = load_graph(launch, arguments), load_graph(SIM_GRAPH.with_name("robot.yaml"), arguments)

@@ -145,7 +145,8 @@ def test_fault_specs_and_files_are_validated(tmp_path):
     with pytest.raises(SimError, match="probability"):
         parse_spec("drop_frames:jimmy:probability=2")
     path = tmp_path / "faults.yaml"
-    path.write_text("faults:\n  - {kind: servo_lost_reply, robot: jenny, servo: right_shoulder_pitch, at: 1, duration: 2, probability: 0.5}\n")
+    path.write_text("faults:\n  - {kind: servo_lost_reply, robot: jenny, servo: right_shoulder_pitch, at: 1, duration: 2, "
+                    "probability: 0.5}\n")
     schedule = FaultSchedule.load(path)
     assert schedule.faults[0].servo == "right_shoulder_pitch"
     path.write_text("faults: {kind: dark_frames}\n")

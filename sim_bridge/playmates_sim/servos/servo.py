@@ -365,7 +365,8 @@ class VirtualAX12:
         self._set("led", 1 if bits & self.get("alarm_led") else self.get("led"))
 
     def _sync_registers(self) -> None:
-        self._set("present_position", max(0, min(1023, int(round(self._position)))) if not self.wheel_mode else int(self._position) % 1024)
+        self._set("present_position",
+                  max(0, min(1023, int(round(self._position)))) if not self.wheel_mode else int(self._position) % 1024)
         if self.wheel_mode:
             command = self.get("moving_speed") if self.torque_enabled and not self.obstacle else 0
             self._set("present_speed", command)

@@ -153,7 +153,8 @@ class Player:
             target = self.remaps.get(name, name)
             publisher = self.node.create_publisher(msg_type, target, profile)
             self.outputs[name] = _Output(target, topic.type, publisher)
-            log.info("playing %s%s (%s) with QoS %s", name, f" as {target}" if target != name else "", topic.type, describe(profile))
+            log.info("playing %s%s (%s) with QoS %s", name, f" as {target}" if target != name else "", topic.type,
+                     describe(profile))
         if not self.outputs:
             raise BagError(f"{self.bag.info.path}: none of the selected topics can be played")
         if self.clock_hz:

@@ -101,4 +101,5 @@ def playback_profile(recorded: Sequence[Qos]) -> QoSProfile:
 
 def describe(profile: Any) -> str:
     """``reliable, transient_local, keep_last 10`` for logs."""
-    return f"{profile.reliability.name.lower()}, {profile.durability.name.lower()}, {profile.history.name.lower()} {profile.depth}"
+    return (f"{profile.reliability.name.lower()}, {profile.durability.name.lower()}, "
+            f"{profile.history.name.lower()} {profile.depth}")

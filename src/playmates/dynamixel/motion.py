@@ -6,8 +6,8 @@ servo's moving speed, so that is its peak speed; getting into and out of the swe
 most half as fast, so the peak over the whole primitive is the sweep's); a grasp opens both arms, then rolls both
 shoulders in, at the grasp speed, to the roll that leaves ``width`` m between the hands
 (``kinematics.grasp_roll``), holds, and brings the arms home. A primitive commands only the
-joints it moves, so a poke still works when a servo of the other arm has stopped answering. The driver executes plans; building them
-here keeps them testable without a bus.
+joints it moves, so a poke still works when a servo of the other arm has stopped answering. The
+driver executes plans; building them here keeps them testable without a bus.
 """
 
 from __future__ import annotations

@@ -5,10 +5,10 @@
 with launch's meanings:
 
 - actions ``arg`` (name, default, description, choices), ``let`` (name, value), ``node`` (pkg,
-  exec, name, namespace, param (with launch_ros' ``type:``), remap, args, ros_args, env, respawn, respawn_delay,
-  respawn_max_retries, on_exit, output), ``executable`` (cmd, name, cwd, env, respawn,
-  respawn_delay, respawn_max_retries, on_exit, output, shell), ``group`` (scoped, children), ``push-ros-namespace`` (namespace), ``include`` (file,
-  arg), each with ``if``/``unless``;
+  exec, name, namespace, param (with launch_ros' ``type:``), remap, args, ros_args, env, respawn,
+  respawn_delay, respawn_max_retries, on_exit, output), ``executable`` (cmd, name, cwd, env, respawn,
+  respawn_delay, respawn_max_retries, on_exit, output, shell), ``group`` (scoped, children),
+  ``push-ros-namespace`` (namespace), ``include`` (file, arg), each with ``if``/``unless``;
 - substitutions ``$(var NAME)``, ``$(env NAME)``, ``$(env NAME DEFAULT)``,
   ``$(find-pkg-share PKG)``, nested (``$(find-pkg-share $(var pkg))``);
 - a parameter value given as text (after substitution) is read as YAML, as launch_ros does

@@ -214,7 +214,8 @@ def _calibrate(args: argparse.Namespace) -> int:
         samples = marks_from_detector(frames, BlobDetector(templates, load_camera()), args.colour, args.neck_tilt)
         if not samples:
             raise PerceptionError(f"the current {args.colour} template finds no round {args.colour} blob in the "
-                                  f"{len(frames)} frame(s) of {args.frames or args.camera_topic}: mark the objects by hand with --sample")
+                                  f"{len(frames)} frame(s) of {args.frames or args.camera_topic}: "
+                                  "mark the objects by hand with --sample")
         print(f"marked {args.colour} where the current template finds it: {len(samples)} of {len(frames)} frame(s)")
     else:
         if not args.sample:
