@@ -110,7 +110,7 @@ def load_mutation(tmp: Path, loader: Callable[[Path], Any], data: Any, label: st
 @pytest.mark.parametrize("kind", [k for k in KINDS if k not in ("hw robot YAML", "colours")])
 def test_no_mutation_of_a_config_file_ends_in_a_traceback(kind, tmp_path):
     source, loader, strict = KINDS[kind]
-    for name, raw in RAW_FILES:
+    for _name, raw in RAW_FILES:
         path = tmp_path / "raw.yaml"
         path.write_bytes(raw)
         with pytest.raises(PlaymatesError):
@@ -136,7 +136,7 @@ def test_no_mutation_of_a_robot_colours_or_graph_file_ends_in_a_traceback(tmp_pa
 
 def test_raw_garbage_robot_and_colours_files_are_clear_errors(tmp_path):
     for loader in (load_robot, load_templates):
-        for name, raw in RAW_FILES:
+        for _name, raw in RAW_FILES:
             path = tmp_path / "raw.yaml"
             path.write_bytes(raw)
             with pytest.raises(PlaymatesError, match="raw.yaml"):
@@ -237,7 +237,8 @@ def test_audio_file_without_a_detector_section_is_refused_not_defaulted(tmp_path
 
 def test_audio_unknown_sections_and_bad_microphone_values_are_named(tmp_path):
     path = write(tmp_path, HW / "audio.yaml", lambda d: d.update(detecter=d["detector"]), "audio.yaml")
-    with pytest.raises(PerceptionError, match=r"unknown section\(s\) detecter; an audio settings file has microphone and detector"):
+    with pytest.raises(PerceptionError,
+                       match=r"unknown section\(s\) detecter; an audio settings file has microphone and detector"):
         load_audio_config(path)
     path = write(tmp_path, HW / "audio.yaml", lambda d: d["microphone"].update(channels=math.nan), "audio.yaml")
     with pytest.raises(PerceptionError, match=r"microphone.channels must be a whole number >= 1, got nan"):
