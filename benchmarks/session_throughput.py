@@ -19,8 +19,9 @@ Configurations (``--configs``, default all three, run one after another in this 
 * ``lean``: ``tuned`` with /clock at 20 Hz and 2048-sample audio chunks (``--clock-rate 20
   --audio-block 2048``): fewer messages every node with use_sim_time wakes for.
 
-Servo timeouts are counted from the session's launch.log (the dynamixel nodes' "timeout" and
-"not answering" lines).
+Servo timeouts are counted from the session's launch.log (the dynamixel nodes' lines saying a
+servo stopped answering or a wheel or hold command failed). The last line says whether each
+configuration's session made the same interactions with the same heard outcomes as the first.
 
 Usage: python benchmarks/session_throughput.py [--budget 4] [--rtf 1.5] [--configs baseline tuned]
 """
@@ -50,8 +51,10 @@ def _servo_timeouts(log_path: str) -> int:
         text = Path(log_path).read_text(encoding="utf-8", errors="replace")
     except OSError:
         return -1
-    return sum(1 for line in text.splitlines()
-               if "dynamixel" in line and ("timeout" in line.lower() or "not answering" in line))
+    # What the driver says when a transfer went unanswered (its start-up line names the reply
+    # timeout it plans with: not one).
+    signs = ("stopped answering", "servos not answering", "wheel command failed", "could not hold the joints")
+    return sum(1 for line in text.splitlines() if "dynamixel" in line and any(sign in line for sign in signs))
 
 
 def _children_cpu() -> float:
@@ -100,6 +103,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:7s} {len(result.interactions):5d} {result.wall_time:7.1f} {sim:7.1f} "
               f"{sim / result.wall_time:5.2f} {sim / rounds:11.1f} {cpu:7.1f} {cpu / sim:9.3f} "
               f"{cpu / rounds:11.1f} {timeouts:8d} {ratio:10.2f} {(cpu / sim) / base_cpu_per_sim:13.2f}")
+    def outcomes(result: object) -> list[tuple[object, ...]]:
+        records = [*result.interactions, *result.demonstrations]
+        return [(r.get("robot"), r.get("sequence"), r.get("object_id"), r.get("action_type"),
+                 tuple(sorted(r.get("parameters", {}).items())), r.get("sound")) for r in records]
+
+    for name, result, *_ in rows[1:]:
+        same = outcomes(result) == outcomes(base[1])
+        print(f"{name}: the same interactions and heard outcomes as {base[0]}: {'yes' if same else 'NO'}")
     print(f"(machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f} at the end; wall, sim and "
           "CPU include each session's start-up and stop)")
     return 0 if all(r[1].completed for r in rows) else 1
