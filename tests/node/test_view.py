@@ -234,8 +234,11 @@ def test_sigterm_stops_the_view_and_the_bag_player_it_started(tmp_path):
                 continue
         return None
 
-    pid = wait_until(player, 20, what="the bag player started by the view")
-    proc.proc.send_signal(signal.SIGTERM)
-    assert proc.wait_exit(30) == 0
+    try:
+        pid = wait_until(player, 20, what="the bag player started by the view")
+        proc.proc.send_signal(signal.SIGTERM)
+        assert proc.wait_exit(30) == 0
+    finally:
+        proc.stop()  # a failed wait must not leave the view and its player running
     assert not os.path.exists(f"/proc/{pid}") or "Z" in open(f"/proc/{pid}/stat").read().split()[2], \
         "the bag player outlived the view"
