@@ -198,7 +198,7 @@ def _calibrate(args: argparse.Namespace) -> int:
         from playmates.perception.camera import load_camera
 
         if args.camera_topic:
-            from playmates.perception.live import CameraTopic
+            from playmates.tools.camera import CameraTopic
 
             if not args.frame_timeout > 0:
                 raise PerceptionError(f"--frame-timeout must be a positive number of seconds, got {args.frame_timeout}")

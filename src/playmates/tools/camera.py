@@ -1,5 +1,7 @@
 """Frames from a running camera topic, for re-calibrating a robot where it stands.
 
+Here among the tools, not in playmates.perception: the perception core stays free of ROS.
+
 ``playmates perception calibrate --from-detector --camera-topic /jimmy/camera/image_raw`` takes
 its frames from here: a subscriber (best effort, so it matches the camera's sensor-data
 writer) in an rclpy context of its own, so the calibration command stays an ordinary command
