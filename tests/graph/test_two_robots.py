@@ -68,7 +68,7 @@ def session(tmp_path_factory, plain_python):
     state = tmp_path_factory.mktemp("session")
     bag = state / "bag"
     config = SessionConfig(setting="act50-obj50", strategy="stimulus-enhancement", budget=BUDGET,
-                           batch=BUDGET, seed=3, rtf=1.0, state_dir=str(state), record=str(bag),
+                           batch=BUDGET, seed=3, rtf=1.5, state_dir=str(state), record=str(bag),
                            domain_id=int(os.environ["ROS_DOMAIN_ID"]), timeout=600)
     killed: list[str] = []
 
