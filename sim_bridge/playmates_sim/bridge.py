@@ -156,6 +156,7 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
     sys.setswitchinterval(GIL_SWITCH_INTERVAL)
     sim = Simulation(options, faults)
     node = None
+    spinner = None
     stop = threading.Event()
     try:
         # Inside the try: a Ctrl-C or SIGTERM during start-up still removes the links and the lock.
@@ -196,9 +197,11 @@ def run(options: SimOptions, faults: FaultSchedule | None = None, duration: floa
     finally:
         stop.set()
         sim.close()
+        rclpy.try_shutdown()  # ends the spin thread's wait
+        if spinner is not None:
+            spinner.join(5.0)  # before the interpreter exits: a thread inside rcl's wait then aborts it
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
     return 0
 
 

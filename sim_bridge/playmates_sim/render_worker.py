@@ -147,6 +147,11 @@ class RenderWorker:
         if self.process.is_alive():
             self.process.terminate()
             self.process.join(2)
+        if self.process.is_alive():
+            # A worker still importing when the stop came may not heed SIGTERM; left alive,
+            # multiprocessing's exit handler would wait for it forever.
+            self.process.kill()
+            self.process.join(2)
         try:
             self.requests.cancel_join_thread()
         except (OSError, ValueError, queue.Full):

@@ -128,6 +128,9 @@ def test_camera_node_plays_a_device_and_reopens_it_when_it_goes_away(tmp_path):
          TopicListener("/jimmy/camera/camera_info", "sensor_msgs/msg/CameraInfo", qos_profile_sensor_data) as infos:
         cam.wait_for_line("open: 320x240", timeout=40)
         images.wait_for_publishers(1)
+        # The first pass of the 8 frames may be over before the camera's writer has matched this
+        # reader (best effort); the video plays again at every reopen while the file is there.
+        images.wait_for(1, timeout=20)
         cam.wait_for_line("reopening in", timeout=15)
         video.unlink()
         cam.wait_for_line("still unavailable", timeout=10)
