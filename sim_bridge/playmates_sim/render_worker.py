@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 import multiprocessing as mp
 import queue
+import threading
 from dataclasses import dataclass
 
 from playmates_sim.camera import FrameRequest, VirtualCamera
@@ -138,11 +139,19 @@ class RenderWorker:
     def set_lighting(self, level: float) -> None:
         self.requests.put(("lighting", level))
 
-    def close(self) -> None:
+    def _send_stop(self) -> None:
         try:
             self.requests.put(None)
         except (OSError, ValueError):
             pass
+
+    def close(self) -> None:
+        # The stop sentinel from a thread of its own, waited for 1 s at most: a Ctrl-C that
+        # landed inside requests.put() left the queue's lock taken, and a put here then blocks
+        # forever (the sim hung after "stopped by a signal").
+        sender = threading.Thread(target=self._send_stop, name="render-stop", daemon=True)
+        sender.start()
+        sender.join(1.0)
         self.process.join(5)
         if self.process.is_alive():
             self.process.terminate()
