@@ -34,9 +34,20 @@ def _relay(*args: str):
     return start_node("partner_relay", "-r", "__ns:=/jimmy", "-p", "partner:=jenny", *args)
 
 
-def _done(probe, future, timeout: float = 20.0):
-    wait_until(lambda: (probe.spin_for(0.05), future.done())[1], timeout, what="a parameter service reply")
-    return future.result()
+def _done(probe, send, attempts: int = 5, reply_timeout: float = 4.0):
+    """``send()``'s reply; sent again when none comes, as any client of rmw_fastrtps must.
+
+    Its response writer drops a reply to a reader it has not matched yet (ros2/rmw_fastrtps#842),
+    which a loaded machine hits right after wait_for_services.
+    """
+    for _ in range(attempts):
+        future = send()
+        try:
+            wait_until(lambda f=future: (probe.spin_for(0.05), f.done())[1], reply_timeout, what="a reply")
+            return future.result()
+        except AssertionError:
+            future.cancel()
+    raise AssertionError(f"no parameter service reply to {attempts} requests, {reply_timeout} s apart")
 
 
 def test_a_running_nodes_parameters_are_listed_read_and_set_through_the_parameter_services():
@@ -44,15 +55,15 @@ def test_a_running_nodes_parameters_are_listed_read_and_set_through_the_paramete
         relay.wait_for_line("relaying /jenny/interactions", timeout=30)
         client = AsyncParameterClient(probe.node, "/jimmy/partner_relay")
         assert client.wait_for_services(timeout_sec=20.0)
-        names = _done(probe, client.list_parameters()).result.names
+        names = _done(probe, client.list_parameters).result.names
         assert {"partner", "gap_timeout", "use_sim_time"} <= set(names)
-        values = _done(probe, client.get_parameters(["partner", "gap_timeout"])).values
+        values = _done(probe, lambda: client.get_parameters(["partner", "gap_timeout"])).values
         assert (values[0].string_value, values[1].double_value) == ("jenny", 5.0)
-        results = _done(probe, client.set_parameters([Parameter("gap_timeout", value=2.5)])).results
+        results = _done(probe, lambda: client.set_parameters([Parameter("gap_timeout", value=2.5)])).results
         assert results[0].successful
-        assert _done(probe, client.get_parameters(["gap_timeout"])).values[0].double_value == 2.5
+        assert _done(probe, lambda: client.get_parameters(["gap_timeout"])).values[0].double_value == 2.5
         # A value of the wrong type is refused by the node, as rclpy refuses it.
-        results = _done(probe, client.set_parameters([Parameter("gap_timeout", value="soon")])).results
+        results = _done(probe, lambda: client.set_parameters([Parameter("gap_timeout", value="soon")])).results
         assert not results[0].successful and "type" in results[0].reason
 
 

@@ -7,7 +7,7 @@ import re
 import yaml
 from rclpy.qos import QoSProfile
 
-from support.processes import TopicListener, start_playmates, start_talker
+from support.processes import PYTHON, ROOT, Process, TopicListener, start_playmates, start_talker
 
 
 def test_topic_list_node_list_and_info_see_a_namespaced_talker():
@@ -219,3 +219,13 @@ def test_param_list_get_set_dump_over_the_parameter_services(tmp_path):
     assert dumped["/jimmy/talker"]["ros__parameters"]["depth"] == 12
     # rclpy refuses to undeclare a statically typed parameter, and ros2 param delete says so.
     assert deleted.stderr_lines[-1] == "Deleting parameter failed: Static parameter cannot be undeclared"
+
+
+
+def test_param_get_of_a_node_that_never_answers_ends_with_a_message_instead_of_waiting_for_ever():
+    mute = Process([PYTHON, str(ROOT / "tests" / "support" / "mute_node.py"), "/jimmy"], name="mute")
+    with mute:
+        mute.wait_for_line("mute and in the graph", timeout=30)
+        with start_playmates("param", "get", "/jimmy/mute", "rate") as got:
+            assert got.wait_exit(60) == 1
+    assert got.stderr_lines[-1].startswith("No reply from the parameter services of node /jimmy/mute to get_parameters")

@@ -21,6 +21,9 @@ __all__ = ["register"]
 
 #: ros2param waits this long for a node's parameter services.
 SERVICE_TIMEOUT = 5.0
+#: A request with no reply after this many seconds is sent again, up to REPLY_ATTEMPTS times.
+REPLY_TIMEOUT = 2.0
+REPLY_ATTEMPTS = 5
 
 _GET_LABELS = {
     "PARAMETER_BOOL": ("Boolean value is:", "bool_value"),
@@ -92,11 +95,25 @@ class _Client:
             self.tool.spin(0.1)
         return True
 
-    def call(self, future: Any) -> Any:
-        self.tool.executor.spin_until_future_complete(future)
-        if future.result() is None:
-            raise Ros2Exit(f"Exception while calling service of node {self.node_name}: {future.exception()}")
-        return future.result()
+    def call(self, method: str, *args: Any, **kwargs: Any) -> Any:
+        """``AsyncParameterClient.<method>(*args)``, sent again when no reply comes in REPLY_TIMEOUT s.
+
+        rmw_fastrtps drops a reply whose reader its response writer has not matched yet, with
+        only a warning on the server's side (ros2/rmw_fastrtps#842): ros2param then waits for
+        ever. The parameter requests are idempotent, so sending one again is safe.
+        """
+        for _ in range(REPLY_ATTEMPTS):
+            future = getattr(self.client, method)(*args, **kwargs)
+            self.tool.executor.spin_until_future_complete(future, timeout_sec=REPLY_TIMEOUT)
+            if future.done():
+                if future.result() is None:
+                    raise Ros2Exit(f"Exception while calling service of node {self.node_name}: {future.exception()}")
+                return future.result()
+            future.cancel()
+            if not self.tool.ok():
+                break
+        raise Ros2Exit(f"No reply from the parameter services of node {self.node_name} to {method} "
+                       f"({REPLY_ATTEMPTS} requests, {REPLY_TIMEOUT:g} s apart): is the node's executor spinning?")
 
     def require(self) -> None:
         if not self.ready():
@@ -116,7 +133,7 @@ def _param_list(args: argparse.Namespace) -> int:
         responses: dict[NodeName, Any] = {}
         for name in names:
             client = _Client(tool, name.full_name)
-            responses[name] = client.call(client.client.list_parameters(prefixes=args.param_prefixes)) \
+            responses[name] = client.call("list_parameters", prefixes=args.param_prefixes) \
                 if client.ready() else None
         for name in sorted(responses):
             response = responses[name]
@@ -132,7 +149,7 @@ def _param_list(args: argparse.Namespace) -> int:
             if args.param_type:
                 client = _Client(tool, name.full_name)
                 client.require()
-                for descriptor in client.call(client.client.describe_parameters(found)).descriptors:
+                for descriptor in client.call("describe_parameters", found).descriptors:
                     types[descriptor.name] = _TYPE_STRINGS[_type_key(descriptor.type)]
             for p in found:
                 print(f"  {p} (type: {types[p]})" if args.param_type else f"  {p}")
@@ -148,7 +165,7 @@ def _param_get(args: argparse.Namespace) -> int:
             raise Ros2Exit("Node not found")
         client = _Client(tool, args.node_name)
         client.require()
-        response = client.call(client.client.get_parameters([args.parameter_name]))
+        response = client.call("get_parameters", [args.parameter_name])
     finally:
         tool.close()
     if not response.values:
@@ -182,7 +199,7 @@ def _param_set(args: argparse.Namespace) -> int:
         parameter = Parameter(name=args.parameter_name, value=get_parameter_value(string_value=args.value))
         client = _Client(tool, args.node_name)
         client.require()
-        response = client.call(client.client.set_parameters([parameter]))
+        response = client.call("set_parameters", [parameter])
     finally:
         tool.close()
     result = response.results[0]
@@ -215,8 +232,8 @@ def _param_dump(args: argparse.Namespace) -> int:
         if not client.ready():
             print(f"Wait for service timed out waiting for parameter services for node {who.full_name}", file=sys.stderr)
             return 0
-        names = sorted(client.call(client.client.list_parameters()).result.names)
-        values = client.call(client.client.get_parameters(names)).values
+        names = sorted(client.call("list_parameters").result.names)
+        values = client.call("get_parameters", names).values
     finally:
         tool.close()
     out: dict[str, Any] = {who.full_name: {"ros__parameters": {}}}
@@ -233,7 +250,7 @@ def _param_describe(args: argparse.Namespace) -> int:
             raise Ros2Exit("Node not found")
         client = _Client(tool, args.node_name)
         client.require()
-        response = client.call(client.client.describe_parameters(args.parameter_names))
+        response = client.call("describe_parameters", args.parameter_names)
     finally:
         tool.close()
     for descriptor in response.descriptors:
@@ -269,7 +286,7 @@ def _param_load(args: argparse.Namespace) -> int:
             raise Ros2Exit("Node not found")
         client = _Client(tool, absolute)
         client.require()
-        response = client.call(client.client.load_parameter_file(args.parameter_file, not args.no_use_wildcard))
+        response = client.call("load_parameter_file", args.parameter_file, not args.no_use_wildcard)
     finally:
         tool.close()
     for parameter, result in zip(names, response.results):
@@ -291,7 +308,7 @@ def _param_delete(args: argparse.Namespace) -> int:
         client = _Client(tool, args.node_name)
         client.require()
         unset = Parameter(name=args.parameter_name, value=ParameterValue(type=ParameterType.PARAMETER_NOT_SET))
-        result = client.call(client.client.set_parameters([unset])).results[0]
+        result = client.call("set_parameters", [unset]).results[0]
     finally:
         tool.close()
     if result.successful:
