@@ -22,7 +22,6 @@ import json
 import math
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -46,6 +45,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import Empty
 
+from playmates.children import stop_child
 from playmates.errors import PlaymatesError
 from playmates.launch.dds import local_environment
 from playmates.launch.supervisor import pdeathsig
@@ -279,28 +279,6 @@ class _Observer:
         self.context.try_shutdown()
 
 
-def _stop(proc: subprocess.Popen[bytes], timeout: float = 20.0) -> None:
-    """Stop the launcher (or the recorder) with SIGTERM, SIGKILL after ``timeout``.
-
-    SIGTERM, not SIGINT: the launcher stops its graph on either, and one still starting up (its
-    interpreter importing) then ends quietly instead of with a KeyboardInterrupt traceback.
-    Another Ctrl-C or SIGTERM meanwhile does not abandon it: the launcher is told to hurry (it
-    escalates to its next signal) and waited for all the same.
-    """
-    if proc.poll() is not None:
-        return
-    proc.send_signal(signal.SIGTERM)
-    deadline = time.monotonic() + timeout
-    while proc.poll() is None:
-        try:
-            proc.wait(max(0.0, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        except KeyboardInterrupt:
-            if proc.poll() is None:
-                proc.send_signal(signal.SIGTERM)
-
-
 def _graph_stopped(proc: subprocess.Popen[bytes], status_file: Path, log_path: Path) -> SessionError:
     """The error for a graph that ended by itself: the launcher's reason and the failing nodes' last lines."""
     try:
@@ -385,13 +363,13 @@ def _run(config: SessionConfig, on_event: Event, log_path: Path, status_file: Pa
     finally:
         try:
             if proc is not None:
-                _stop(proc)
+                stop_child(proc, timeout=20.0)
             if recorder is not None:
                 try:
                     observer.spin(1.0)  # the recorder's last messages
                 except KeyboardInterrupt:
                     pass
-                _stop(recorder)
+                stop_child(recorder, timeout=20.0)
         finally:
             observer.close()
     return SessionResult(

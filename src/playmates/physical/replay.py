@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -28,6 +27,7 @@ from rclpy.serialization import deserialize_message
 from std_msgs.msg import Empty
 
 from playmates.bag.reader import BagReader
+from playmates.children import stop_child
 from playmates.launch.dds import local_environment
 from playmates.launch.supervisor import pdeathsig
 from playmates.session import SessionError
@@ -56,22 +56,6 @@ class ReplayOutcome:
         return (f"replayed {self.interactions} interactions into a fresh learner: {verdict} "
                 f"({same} of {len(self.recorded)} predictions agree, "
                 f"{sum(v[0] for v in self.replayed.values())} pairs predicted to sound)")
-
-
-def _stop(proc: subprocess.Popen | None, timeout: float = 15.0) -> None:
-    """SIGTERM (a child still starting up ends quietly), SIGKILL after ``timeout``; another Ctrl-C
-    meanwhile does not leave it running."""
-    if proc is None or proc.poll() is not None:
-        return
-    proc.send_signal(signal.SIGTERM)
-    deadline = time.monotonic() + timeout
-    while proc.poll() is None:
-        try:
-            proc.wait(max(0.0, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        except KeyboardInterrupt:
-            pass
 
 
 def _predictions(msg) -> dict[tuple[str, str], tuple[bool, float]]:
@@ -140,7 +124,7 @@ def replay_into_fresh_learner(bag: Path, robot: str = "jimmy", rate: float = 5.0
     finally:
         try:
             for proc in (player, learner):
-                _stop(proc)
+                stop_child(proc)
         finally:
             node.destroy_node()
             executor.shutdown(timeout_sec=1.0)

@@ -23,6 +23,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+from playmates.children import stop_child
 from playmates.launch.supervisor import pdeathsig
 from playmates.view import ViewError
 
@@ -85,19 +86,6 @@ def _check(args: argparse.Namespace) -> None:
         raise ViewError(f"--rate must be positive, got {args.rate:g}")
 
 
-def _stop(proc: subprocess.Popen | None) -> None:
-    if proc is None or proc.poll() is not None:
-        return
-    # SIGTERM: the player takes it as Ctrl-C, and one still starting up ends quietly instead of
-    # with a KeyboardInterrupt traceback.
-    proc.send_signal(signal.SIGTERM)
-    try:
-        proc.wait(10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        proc.wait()
-
-
 async def serve(args: argparse.Namespace) -> int:
     """Serve the page until SIGINT or SIGTERM; the ROS node and any bag player stop with it."""
     from playmates.view.server import ViewServer
@@ -138,7 +126,7 @@ async def serve(args: argparse.Namespace) -> int:
                       "until Ctrl-C", flush=True)
                 player = None
     finally:
-        _stop(player)
+        stop_child(player)
         await runner.cleanup()
         if node is not None:
             node.close()

@@ -9,13 +9,13 @@ gives the page's address, its last what it cost.
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 import threading
 from collections.abc import Sequence
 from pathlib import Path
 
+from playmates.children import stop_child
 from playmates.launch.dds import local_environment
 from playmates.launch.supervisor import pdeathsig
 from playmates.view import ViewError
@@ -70,13 +70,7 @@ class ViewProcess:
 
     def stop(self) -> str:
         """Stop the view (SIGTERM, SIGKILL after 15 s); return its last line: what it cost."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGTERM)  # as Ctrl-C to it; quiet if it is still starting
-            try:
-                self.proc.wait(15)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
+        stop_child(self.proc)
         self._reader.join(5)
         self._log.close()
         return self.lines[-1] if self.lines else ""
