@@ -120,6 +120,24 @@ class _Client:
             raise Ros2Exit(f"Wait for service timed out waiting for parameter services for node {self.node_name}")
 
 
+def _call_node(args: argparse.Namespace, method: str, *call_args: Any) -> Any:
+    """Wait for NODE and its parameter services as ros2param does, make one call, close the probe."""
+    absolute = _absolute(args.node_name)
+    tool = _probe(args)
+    try:
+        if not _wait_for_node(tool, args, absolute):
+            raise Ros2Exit("Node not found")
+        client = _Client(tool, absolute)
+        client.require()
+        return client.call(method, *call_args)
+    finally:
+        tool.close()
+
+
+def _reason(result: Any) -> str:
+    return f": {result.reason}" if result.reason else ""
+
+
 def _param_list(args: argparse.Namespace) -> int:
     tool = _probe(args)
     try:
@@ -159,15 +177,7 @@ def _param_list(args: argparse.Namespace) -> int:
 
 
 def _param_get(args: argparse.Namespace) -> int:
-    tool = _probe(args)
-    try:
-        if not _wait_for_node(tool, args, _absolute(args.node_name)):
-            raise Ros2Exit("Node not found")
-        client = _Client(tool, args.node_name)
-        client.require()
-        response = client.call("get_parameters", [args.parameter_name])
-    finally:
-        tool.close()
+    response = _call_node(args, "get_parameters", [args.parameter_name])
     if not response.values:
         raise Ros2Exit("Parameter not set")
     pvalue = response.values[0]
@@ -192,21 +202,13 @@ def _param_set(args: argparse.Namespace) -> int:
     from rcl_interfaces.msg import Parameter
     from rclpy.parameter import get_parameter_value
 
-    tool = _probe(args)
-    try:
-        if not _wait_for_node(tool, args, _absolute(args.node_name)):
-            raise Ros2Exit("Node not found")
-        parameter = Parameter(name=args.parameter_name, value=get_parameter_value(string_value=args.value))
-        client = _Client(tool, args.node_name)
-        client.require()
-        response = client.call("set_parameters", [parameter])
-    finally:
-        tool.close()
+    parameter = Parameter(name=args.parameter_name, value=get_parameter_value(string_value=args.value))
+    response = _call_node(args, "set_parameters", [parameter])
     result = response.results[0]
     if result.successful:
-        print("Set parameter successful" + (f": {result.reason}" if result.reason else ""))
+        print("Set parameter successful" + _reason(result))
     else:
-        print("Setting parameter failed" + (f": {result.reason}" if result.reason else ""), file=sys.stderr)
+        print("Setting parameter failed" + _reason(result), file=sys.stderr)
     return 0
 
 
@@ -244,15 +246,7 @@ def _param_dump(args: argparse.Namespace) -> int:
 
 
 def _param_describe(args: argparse.Namespace) -> int:
-    tool = _probe(args)
-    try:
-        if not _wait_for_node(tool, args, _absolute(args.node_name)):
-            raise Ros2Exit("Node not found")
-        client = _Client(tool, args.node_name)
-        client.require()
-        response = client.call("describe_parameters", args.parameter_names)
-    finally:
-        tool.close()
+    response = _call_node(args, "describe_parameters", args.parameter_names)
     for descriptor in response.descriptors:
         print("Parameter name:", descriptor.name)
         print("  Type:", _TYPE_STRINGS[_type_key(descriptor.type)])
@@ -275,46 +269,28 @@ def _param_describe(args: argparse.Namespace) -> int:
 def _param_load(args: argparse.Namespace) -> int:
     from rclpy.parameter import parameter_dict_from_yaml_file
 
-    absolute = _absolute(args.node_name)
     try:
         names = list(parameter_dict_from_yaml_file(args.parameter_file, not args.no_use_wildcard).values())
     except (OSError, RuntimeError, ValueError, TypeError) as exc:
         raise Ros2Exit(f"cannot read parameter file {args.parameter_file}: {exc}") from None
-    tool = _probe(args)
-    try:
-        if not _wait_for_node(tool, args, absolute):
-            raise Ros2Exit("Node not found")
-        client = _Client(tool, absolute)
-        client.require()
-        response = client.call("load_parameter_file", args.parameter_file, not args.no_use_wildcard)
-    finally:
-        tool.close()
+    response = _call_node(args, "load_parameter_file", args.parameter_file, not args.no_use_wildcard)
     for parameter, result in zip(names, response.results):
         if result.successful:
-            print(f"Set parameter {parameter.name} successful" + (f": {result.reason}" if result.reason else ""))
+            print(f"Set parameter {parameter.name} successful" + _reason(result))
         else:
-            print(f"Set parameter {parameter.name} failed" + (f": {result.reason}" if result.reason else ""),
-                  file=sys.stderr)
+            print(f"Set parameter {parameter.name} failed" + _reason(result), file=sys.stderr)
     return 0
 
 
 def _param_delete(args: argparse.Namespace) -> int:
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 
-    tool = _probe(args)
-    try:
-        if not _wait_for_node(tool, args, _absolute(args.node_name)):
-            raise Ros2Exit("Node not found")
-        client = _Client(tool, args.node_name)
-        client.require()
-        unset = Parameter(name=args.parameter_name, value=ParameterValue(type=ParameterType.PARAMETER_NOT_SET))
-        result = client.call("set_parameters", [unset]).results[0]
-    finally:
-        tool.close()
+    unset = Parameter(name=args.parameter_name, value=ParameterValue(type=ParameterType.PARAMETER_NOT_SET))
+    result = _call_node(args, "set_parameters", [unset]).results[0]
     if result.successful:
-        print("Deleted parameter successfully" + (f": {result.reason}" if result.reason else ""))
+        print("Deleted parameter successfully" + _reason(result))
     else:
-        print("Deleting parameter failed" + (f": {result.reason}" if result.reason else ""), file=sys.stderr)
+        print("Deleting parameter failed" + _reason(result), file=sys.stderr)
     return 0
 
 

@@ -172,12 +172,17 @@ def _topic_info(args: argparse.Namespace) -> int:
     return 0
 
 
-def _topic_type(args: argparse.Namespace) -> int:
+def _graph_topics(args: argparse.Namespace) -> list[tuple[str, list[str]]]:
+    """The graph's topics and their types, from a probe that is closed again."""
     tool = _probe(args)
     try:
-        topics = _names_and_types(tool, args, args.include_hidden_topics)
+        return _names_and_types(tool, args, args.include_hidden_topics)
     finally:
         tool.close()
+
+
+def _topic_type(args: argparse.Namespace) -> int:
+    topics = _graph_topics(args)
     for name, types in topics:
         if name == args.topic_name:
             for t in types:
@@ -187,11 +192,7 @@ def _topic_type(args: argparse.Namespace) -> int:
 
 
 def _topic_find(args: argparse.Namespace) -> int:
-    tool = _probe(args)
-    try:
-        topics = _names_and_types(tool, args, args.include_hidden_topics)
-    finally:
-        tool.close()
+    topics = _graph_topics(args)
     found = [name for name, types in topics if args.topic_type in types]
     if args.count_topics:
         print(len(found))
