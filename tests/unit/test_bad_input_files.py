@@ -322,6 +322,10 @@ def test_experiment_into_a_read_only_folder_fails_before_computing():
         # The ROS wheels' start-up hook re-executes the interpreter to set the library path; this
         # process has done so already, so the child inherits its result instead.
         env.update({k: os.environ[k] for k in ("LD_LIBRARY_PATH", "_ROS_WHEELS_BOOTSTRAP_COMPLETE") if k in os.environ})
+        if drop and subprocess.run([*drop, sys.executable, "-c", "import playmates.cli"], env=env,
+                                   capture_output=True, timeout=60).returncode != 0:
+            pytest.skip(f"nobody (uid 65534) cannot read the project at {Path(__file__).parents[2]} "
+                        "(a clone under a 0700 folder such as mktemp -d's): clone it somewhere readable")
         done = subprocess.run([*drop, sys.executable, "-m", "playmates.cli", "experiment", "fig6", "--reps", "200",
                                "--out", str(out), "--processes", "1", "--no-progress"],
                               capture_output=True, text=True, timeout=120, env=env)

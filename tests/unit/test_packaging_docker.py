@@ -521,7 +521,7 @@ def test_dynamixel_node_drives_the_simulated_robot_through_the_bridge(tmp_path):
                 TopicListener("/jimmy/joint_states", "sensor_msgs/msg/JointState", qos=qos_profile_sensor_data) as joints, \
                 TopicListener("/jimmy/arm/status", "playmates_msgs/msg/ArmStatus", qos=reliable) as status, \
                 TopicPublisher("/jimmy/arm/action", "playmates_msgs/msg/ArmAction", qos=reliable) as actions:
-            node.wait_for_line("10 of 10 servos answering", timeout=30)
+            node.wait_for_line("servos answering, 20 Hz", timeout=30)  # any count, as below
             first = joints.wait_for(1, timeout=20)[0]
             assert "neck_tilt" in first.name
             actions.wait_for_subscribers(1)
@@ -571,7 +571,9 @@ def test_a_robot_container_graph_explores_the_simulated_world_through_the_bridge
             # Generous: six Python processes start at once on two cores.
             for name in ("dynamixel", "blob_detector", "sound_detector", "behaviour", "partner_relay", "learner"):
                 launcher.wait_for_line(f"[jimmy/{name}]: process started", timeout=60)
-            launcher.wait_for_line("10 of 10 servos answering", timeout=90)
+            # Any count: over two socats under load a servo may miss the first scan's 32 ms reply
+            # window; the driver runs without it and takes it back when it answers.
+            launcher.wait_for_line("servos answering, 20 Hz", timeout=90)
             for _ in range(200):
                 if any(m.state == "approach" for m in states.messages):
                     break
