@@ -3,7 +3,8 @@
 Every process a test starts inherits these variables, so nodes, tools and the simulated
 hardware talk over Fast DDS on this host only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST: shared
 memory and loopback, no multicast), with the project's Fast DDS profile, and two test runs on
-one machine (or a test run beside a running demo) never hear each other.
+one machine (or a test run beside a running demo, or two pytest-xdist workers) never hear each
+other.
 """
 
 from __future__ import annotations
@@ -23,6 +24,14 @@ os.environ.update(local_environment())
 # Fast DDS computes ports from the domain (7400 + 250 x domain): 1..200 stays below 65535,
 # and the pid spreads concurrent runs.
 os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 200))
+# pytest-xdist (scripts/test.sh runs tests/unit and tests/node on two workers): the workers
+# inherit the controller's domain, so each moves to its own next to it, and `playmates sim`
+# without --link-dir gets a link folder of the worker's own.
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "")
+if _WORKER.startswith("gw") and _WORKER[2:].isdigit():
+    _index = int(_WORKER[2:])
+    os.environ["ROS_DOMAIN_ID"] = str(1 + (int(os.environ["ROS_DOMAIN_ID"]) + _index) % 200)
+    os.environ.setdefault("PLAYMATES_SIM_DIR", f"/tmp/playmates-sim-{os.environ['PYTEST_XDIST_TESTRUNUID'][:8]}-{_index}")
 # Generated message classes check every field assignment, as the imitation runtime did, so a
 # node that puts an int into a float field fails here, not silently on the wire.
 os.environ.setdefault("ROS_PYTHON_CHECK_FIELDS", "1")
