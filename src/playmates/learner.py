@@ -28,7 +28,7 @@ the classes (optional; the paper does not weight).
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -333,11 +333,3 @@ class Learner:
         pick = int(tied[rng.integers(len(tied))]) if rng is not None else int(tied[0])
         o, a = divmod(pick, self.domain.n_actions)
         return self.domain.objects[o], self.domain.actions[a], float(best)
-
-
-def encode_interactions(domain: Domain, interactions: Sequence[Interaction]
-                        ) -> tuple[np.ndarray, np.ndarray]:
-    """(x, y) of a list of interactions."""
-    idx = [domain.interaction_indices(i) for i in interactions]
-    x = np.array([domain.encode(o, a) for o, a in idx]).reshape(len(idx), domain.n_values)
-    return x, np.array([i.sound for i in interactions], dtype=bool)

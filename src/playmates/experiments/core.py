@@ -23,7 +23,7 @@ playmates.experiments.reference reproduces this module's results exactly.
 from __future__ import annotations
 
 import zlib
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from functools import cache
 
 import numpy as np
@@ -311,7 +311,3 @@ def systematic(objects: str, actions: str, seed: int, folds: int = 20,
     decision = evaluate(full.scores(x), y, full.threshold)["correct_decision"]
     return {"recall": float(res["recall"]), "accuracy": float(res["accuracy"]),
             "precision": float(res["precision"]), "correct_decision": float(decision)}
-
-
-def with_checkpoints(cond: Condition, checkpoints: tuple[int, ...]) -> Condition:
-    return replace(cond, checkpoints=tuple(checkpoints))
