@@ -40,6 +40,7 @@ def test_node_drives_arm_and_wheels_and_reports_joints_odometry_and_diagnostics(
         assert js.position[list(js.name).index("neck_tilt")] == pytest.approx(0.3, abs=0.01)  # home pose
 
         actions.wait_for_subscribers(1)
+        status.wait_for_publishers(1)  # the status is volatile: the first one must find this listener
         actions.publish(ArmAction(id=41, primitive="poke", parameter="fast"))
         peak = 0.0
 
