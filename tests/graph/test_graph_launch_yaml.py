@@ -16,7 +16,9 @@ pytestmark = pytest.mark.graph
 def test_playmates_launch_starts_the_two_robot_launch_yaml(tmp_path):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    # Depth 100, as tf2_ros's static listener: two latched messages (one per robot) arriving at
+    # once would leave only the later in a depth-1 reader's history.
+    latched = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     with start_playmates("launch", "sim.launch.yaml", "--local", f"sim_dir:={tmp_path / 'sim'}",
                          f"state_dir:={tmp_path / 'state'}", "budget:=1", name="launch") as launch:
         for label in ("jimmy/behaviour", "jenny/learner", "jimmy/dynamixel", "jenny/dynamixel"):
