@@ -189,6 +189,22 @@ def test_a_servo_that_stops_answering_is_reported_and_the_rest_keeps_working(rig
     assert [s for s, _ in rig.states(3)] == [STARTED, DONE]
 
 
+def test_an_action_pings_a_missing_servo_first_and_runs_if_it_answers_again(rig):
+    # A servo that missed a burst of replies (a stalled host, a glitch) is not written off for a
+    # whole reprobe interval: the next action that needs it asks it first.
+    rig.bus.unplug(8)  # neck_tilt
+    rig.run(0.3)
+    assert not rig.driver.servos["neck_tilt"].present
+    rig.driver.request(1, "neck", angle=0.0)
+    rig.run(0.1)
+    assert rig.states(1) == [(FAILED, "servo neck_tilt (id 8) is not answering")]  # really gone
+    rig.bus.plug(8)
+    rig.driver.request(2, "neck", angle=0.0)  # well within reprobe_interval of the last ping
+    rig.run(3.0, until=rig.finished(2))
+    assert [s for s, _ in rig.states(2)] == [STARTED, DONE]
+    assert rig.driver.servos["neck_tilt"].present
+
+
 def test_overload_stops_the_motion_and_reenable_recovers(rig):
     rig.driver.request(1, "poke", "slow")
     rig.run(1.0)

@@ -10,8 +10,8 @@ Faults: an overload or overheating alarm stops every motion, fails the running a
 reason, and follows ``faults.recovery`` (``reenable``: after ``cooldown`` s with the alarm
 condition gone, goal := present position, torque back on, at most ``max_recoveries`` times;
 ``stay_off``: only a ``home`` action re-enables it). A servo failing ``unresponsive_after``
-transactions in a row is marked missing, skipped, and pinged once per ``reprobe_interval``;
-the rest of the robot keeps working.
+transactions in a row is marked missing, skipped, and pinged once per ``reprobe_interval``
+and whenever an arm action needs it; the rest of the robot keeps working.
 """
 
 from __future__ import annotations
@@ -474,6 +474,11 @@ class RobotDriver:
                 self._fail_running(f"superseded by action {pid}")
             if p.primitive == "home":
                 self._manual_recovery(now)
+            for name in sorted(p.joints):
+                if not self.servos[name].present:
+                    # Worth a ping now rather than at the next reprobe: a servo that missed a
+                    # few replies in a burst (a stalled host, a glitch on the bus) often answers.
+                    self._probe(self.servos[name], now)
             problem = self._unavailable(p)
             if problem:
                 self.events.append(ArmEvent(pid, p.primitive, p.parameter, FAILED, problem))
