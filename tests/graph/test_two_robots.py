@@ -89,7 +89,13 @@ def session(tmp_path_factory, plain_python):
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd="/")
     try:
         result = run_session(config, on_event)
-        out, err = client.communicate(timeout=120)
+        try:
+            # An incomplete session leaves the client waiting for records that never come: the
+            # tests then report the session's own failure, not this wait.
+            out, err = client.communicate(timeout=120 if result.completed else 5)
+        except subprocess.TimeoutExpired:
+            client.kill()
+            out, err = client.communicate()
     finally:
         if client.poll() is None:
             client.kill()
