@@ -315,17 +315,16 @@ def test_experiment_into_a_read_only_folder_fails_before_computing():
         out.chmod(0o555)
         (base / "mpl").mkdir(mode=0o777)
         (base / "mpl").chmod(0o777)  # matplotlib's cache, writable by whoever runs the command
-        # root writes anywhere: run the command as nobody, to whom the folder really is read-only
-        drop = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"] if os.geteuid() == 0 else []
+        # root writes anywhere: run the command as nobody, to whom the folder really is read-only.
+        # CAP_DAC_READ_SEARCH lets nobody read the project wherever it is cloned (mktemp -d makes
+        # 0700 folders) and grants no writing.
+        drop = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "--inh-caps=+dac_read_search",
+                "--ambient-caps=+dac_read_search"] if os.geteuid() == 0 else []
         env = {"PATH": "/usr/bin:/bin", "HOME": str(base), "MPLCONFIGDIR": str(base / "mpl"),
                "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
         # The ROS wheels' start-up hook re-executes the interpreter to set the library path; this
         # process has done so already, so the child inherits its result instead.
         env.update({k: os.environ[k] for k in ("LD_LIBRARY_PATH", "_ROS_WHEELS_BOOTSTRAP_COMPLETE") if k in os.environ})
-        if drop and subprocess.run([*drop, sys.executable, "-c", "import playmates.cli"], env=env,
-                                   capture_output=True, timeout=60).returncode != 0:
-            pytest.skip(f"nobody (uid 65534) cannot read the project at {Path(__file__).parents[2]} "
-                        "(a clone under a 0700 folder such as mktemp -d's): clone it somewhere readable")
         done = subprocess.run([*drop, sys.executable, "-m", "playmates.cli", "experiment", "fig6", "--reps", "200",
                                "--out", str(out), "--processes", "1", "--no-progress"],
                               capture_output=True, text=True, timeout=120, env=env)
