@@ -14,7 +14,7 @@ from playmates.behaviour.adapters import LearnerRole, interaction_of
 from playmates.behaviour.fsm import FAILURES, Behaviour, Settings, Timeouts
 from playmates.behaviour.navigation import to_odom
 from playmates.behaviour.roles import Choice
-from playmates.behaviour.signals import InteractionOut, Turn, TurnOut, Velocity
+from playmates.behaviour.signals import InteractionOut, StateReport, Turn, TurnOut, Velocity
 from playmates.domain import physical_domain, physical_environment
 from playmates.strategies import Strategy
 
@@ -216,6 +216,24 @@ def test_an_estimate_far_from_the_known_place_is_distance_unreached_and_not_driv
     assert "not trusted" in first.detail and first.state == "return"  # skipped, went home
     assert rig.arm_commands() == [] and rig.fsm.state == "failed"
     assert rig.pose.x < 0.6  # never drove into the row of objects at x = 0.8
+
+
+def test_after_a_skip_the_robot_waits_at_home_longer_each_time_before_the_next_look():
+    # A fault that lasts a moment must not use up max_skips at once: 1 s at home after the first
+    # skip, 2 s after the second, then the session is given up.
+    def waits(pause: float) -> list[float]:
+        rig = make_rig(learner_role(), budget=1, max_retries=0, max_skips=2, skip_pause=pause)
+        rig.fixed_distance = 0.5  # every attempt is distance_unreached, and skipped
+        rig.start()
+        rig.run_until(finished(rig), limit=300)
+        assert rig.failures() == ["distance_unreached"] * 3 and rig.fsm.state == "failed"
+        timed = [(t, o) for t, o in zip(rig.times, rig.outputs) if isinstance(o, StateReport)]
+        home = [t for t, o in timed if o.state == "return" and o.failure]
+        looks = [t for t, o in timed if o.state == "observe" and o.previous_state == "return"]
+        return [min(t for t in looks if t > h) - h for h in home[:2]]  # the drive home (+ the pause)
+
+    drive, paused = waits(0.0), waits(1.0)
+    assert [round(b - a, 6) for a, b in zip(drive, paused)] == [1.0, 2.0], (drive, paused)
 
 
 def test_an_estimate_that_keeps_missing_the_tolerance_is_distance_unreached():

@@ -115,6 +115,9 @@ class Settings:
     outcome_grace: float = 0.5  # s more to wait for the detector to report a late onset
     max_retries: int = 2
     max_skips: int = 3
+    # s at home after a skipped interaction, times the skips in a row, before the next look: a
+    # fault that lasts a moment (a servo missing a burst of replies) does not use up max_skips.
+    skip_pause: float = 1.0
     # Neck joint angles (rad, hw/<robot>.yaml, REP 103: + looks down): over the playground from home,
     # and looking down at the object in front while adjusting the distance. None: leave the neck.
     observe_neck: float | None = None
@@ -144,6 +147,8 @@ class Settings:
                 raise BehaviourError(f"{name} must be a positive number of seconds, got {value!r}")
         if not (math.isfinite(self.outcome_grace) and self.outcome_grace >= 0):
             raise BehaviourError(f"outcome_grace must be >= 0 s, got {self.outcome_grace!r}")
+        if not (math.isfinite(self.skip_pause) and self.skip_pause >= 0):
+            raise BehaviourError(f"skip_pause must be >= 0 s, got {self.skip_pause!r}")
         if self.max_retries < 0 or self.max_skips < 0:
             raise BehaviourError("max_retries and max_skips must be >= 0")
         if self.hand_over not in HAND_OVER:
@@ -223,6 +228,7 @@ class Behaviour:
         self.entered = 0.0
         self.failure_count = 0  # consecutive failures of a waiting or returning state
         self.consecutive_skips = 0
+        self.resume_at: float | None = None  # at home after a skip, waiting until then
         self.pose: Pose2D | None = None
         self.attempt: Attempt | None = None
         self.motion: GoToPose | None = None
@@ -500,6 +506,10 @@ class Behaviour:
     def tick(self, now: float) -> list[Output]:
         """Check timeouts and resend what is unanswered; call it a few times per second."""
         self._check_timeout(now)
+        if self.resume_at is not None and (self.state != RETURN or now >= self.resume_at):
+            paused_in, self.resume_at = self.state, None
+            if paused_in == RETURN:
+                self._next(now)
         if self.state == OBSERVE_OUTCOME:
             self._decide_outcome(now)
         if self.turns is not None:
@@ -747,6 +757,10 @@ class Behaviour:
 
     def _after_return(self, now: float) -> None:
         if self.pending_update is None:
+            pause = self.settings.skip_pause * self.consecutive_skips
+            if pause > 0:
+                self.resume_at = now + pause  # tick() goes on from here
+                return
             self._next(now)
             return
         record = self.pending_update
@@ -847,7 +861,7 @@ class Behaviour:
             said = "it started but never finished" if self.attempt.arm_started else "no ArmStatus at all"
             self._fail(ARM_NO_ANSWER, f"ArmAction {self.attempt.action_id} ({self.attempt.choice.action_string()}): "
                        f"{said} within {t.act:g} s", now)
-        elif state == RETURN and waited > t.return_home:
+        elif state == RETURN and waited > t.return_home and self.resume_at is None:
             where = "no odometry" if self.pose is None else f"at ({self.pose.x:.2f}, {self.pose.y:.2f})"
             self._fail(NAVIGATION_TIMEOUT, f"return home took over {t.return_home:g} s ({where})", now)
         elif state in (OBSERVE_PARTNER, WAIT_TURN):

@@ -164,6 +164,7 @@ class BehaviourNode(Node):
                 robot=robot, budget=budget, partner=partner, first=first, distances=distances,
                 outcome_window=p("outcome_window", 4.0).value, outcome_grace=p("outcome_grace", 0.5).value,
                 max_retries=p("max_retries", 2).value, max_skips=p("max_skips", 3).value,
+                skip_pause=p("skip_pause", 1.0).value,
                 observe_neck=_angle(p("observe_neck", home_neck if home_neck is not None else math.nan).value),
                 approach_neck=_angle(p("approach_neck", 0.7).value),
                 turn_resend=p("turn_resend", 1.0).value, ack_resend=p("ack_resend", 2.0).value,
