@@ -396,3 +396,15 @@ def test_a_missing_wheel_stops_the_other_instead_of_spinning_the_robot(rig):
         rig.run(DT)
     speeds = rig.bus.wheel_speeds()
     assert speeds["left_wheel"] == pytest.approx(speeds["right_wheel"], rel=0.01) and speeds["left_wheel"] > 2.5
+
+
+def test_a_port_whose_other_end_is_gone_fails_as_a_bus_error_and_close_still_returns():
+    # The sim stopped first (or the adapter was pulled): the pty's other end is gone.
+    robot = describe()
+    bus = VirtualBus.for_robot(robot, emulate_timing=False)
+    driver = RobotDriver.open(robot, bus.path)
+    assert driver.start() == []
+    bus.close()
+    with pytest.raises(DynamixelError, match="failed"):
+        driver.bus.sync_write("moving_speed", {9: 0, 10: 0})
+    driver.close()  # stops the wheels if it can; no termios.error out of it

@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import logging
 import os
+import termios
 import threading
 import time
 from collections.abc import Iterable
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 from dynamixel_sdk import (
@@ -100,6 +102,14 @@ class Bus:
 
     # -- transactions ------------------------------------------------------------------------
 
+    @contextmanager
+    def _port_errors(self):
+        """The port itself failing (unplugged, or the simulated bus gone) is a DynamixelError too."""
+        try:
+            yield
+        except (OSError, termios.error) as exc:
+            raise DynamixelError(f"the port {self.port.port_name} failed: {exc} (unplugged?)") from None
+
     def _transact(self, dxl_id: int, what: str, call, retries: int | None = None):
         """Run ``call() -> (result, error, value)`` with bounded retries; return (error, value)."""
         stats = self.stat(dxl_id)
@@ -112,7 +122,8 @@ class Bus:
                     stats.retries += 1
                 self._release_sdk_flag()
                 try:
-                    result, error, value = call()
+                    with self._port_errors():
+                        result, error, value = call()
                 except (IndexError, TypeError):
                     # The SDK indexes a reply it did not check the length of (a late reply of an
                     # earlier instruction with the same id): that is a corrupt reply, not a crash.
@@ -238,7 +249,7 @@ class Bus:
                 self._check(item, v)
                 chunk += int(v).to_bytes(item.size, "little")
             group.addParam(dxl_id, list(chunk))
-        with self.lock:
+        with self.lock, self._port_errors():
             self._release_sdk_flag()
             result = group.txPacket()
         if result != COMM_SUCCESS:
