@@ -26,14 +26,21 @@ def default_processes() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
-def _worker_signals() -> None:
+def _worker_signals(parent: int) -> None:
     """In a pool worker: Ctrl-C is the parent's to handle, and SIGTERM (the pool's terminate) just ends it.
 
     Forked workers inherit the parent's handlers, which turn SIGTERM into KeyboardInterrupt; a
-    worker interrupted that way would print a traceback for a stop that is on purpose.
+    worker interrupted that way would print a traceback for a stop that is on purpose. A worker
+    the pool forks again while it is being terminated is missed by terminate(), so each worker
+    also ends with its parent (a clean-clone run found one left over after Ctrl-C).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    from playmates.launch.supervisor import pdeathsig  # after the signals: a Ctrl-C may come meanwhile
+
+    with_parent = pdeathsig(signal.SIGTERM, parent)
+    if with_parent is not None:
+        with_parent()
 
 
 def _cost(cond: Condition, n_reps: int) -> float:
@@ -73,7 +80,7 @@ def run(conditions: list[Condition], seed: int, reps: int, processes: int | None
                 bar.update()
         else:
             ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-            with ctx.Pool(processes, initializer=_worker_signals) as pool:
+            with ctx.Pool(processes, initializer=_worker_signals, initargs=(os.getpid(),)) as pool:
                 for cond, res in pool.imap_unordered(_task, tasks):
                     parts.setdefault(cond, []).append(res)
                     bar.update()
@@ -91,7 +98,7 @@ def run_systematic(seed: int, processes: int | None = None) -> dict[tuple[str, s
     if processes == 1:
         return dict(map(_systematic_task, args))
     ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
-    with ctx.Pool(processes, initializer=_worker_signals) as pool:
+    with ctx.Pool(processes, initializer=_worker_signals, initargs=(os.getpid(),)) as pool:
         return dict(pool.map(_systematic_task, args))
 
 

@@ -51,8 +51,11 @@ CRASH_LOOP = 5
 CRASH_WINDOW = 10.0
 
 
-def pdeathsig(signum: int = signal.SIGTERM):
+def pdeathsig(signum: int = signal.SIGTERM, parent: int | None = None):
     """A preexec function that asks Linux to send the child ``signum`` when its parent dies.
+
+    ``parent``: the pid the child must outlive, when the function is made in the child itself
+    (a multiprocessing pool's initializer); by default the process that makes it.
 
     Children run in their own process groups (so that the launcher alone decides how they stop),
     which means a SIGKILLed launcher would otherwise leave them running. (Linux sends it when
@@ -66,7 +69,7 @@ def pdeathsig(signum: int = signal.SIGTERM):
     except (OSError, AttributeError):
         return None
 
-    parent = os.getpid()
+    parent = os.getpid() if parent is None else parent
 
     def preexec() -> None:
         prctl(_PR_SET_PDEATHSIG, signum, 0, 0, 0)
