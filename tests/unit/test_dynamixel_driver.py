@@ -407,4 +407,7 @@ def test_a_port_whose_other_end_is_gone_fails_as_a_bus_error_and_close_still_ret
     bus.close()
     with pytest.raises(DynamixelError, match="failed"):
         driver.bus.sync_write("moving_speed", {9: 0, 10: 0})
+    for step in range(1, 6):
+        driver.tick(step * 0.05)  # no exception: each servo's reads fail as bus errors
+    assert not any(s.present for s in driver.servos.values())  # all reported missing
     driver.close()  # stops the wheels if it can; no termios.error out of it

@@ -124,6 +124,10 @@ class Bus:
                 try:
                     with self._port_errors():
                         result, error, value = call()
+                except DynamixelError:
+                    stats.failures += 1  # counted as a missed reply: the servo is reported missing
+                    stats.consecutive_failures += 1
+                    raise
                 except (IndexError, TypeError):
                     # The SDK indexes a reply it did not check the length of (a late reply of an
                     # earlier instruction with the same id): that is a corrupt reply, not a crash.
