@@ -45,10 +45,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import Empty
 
-from playmates.children import stop_child
+from playmates.children import pdeathsig, stop_child
 from playmates.errors import PlaymatesError
 from playmates.launch.dds import local_environment
-from playmates.launch.supervisor import pdeathsig
 from playmates_ros import qos
 from playmates_ros.records import record_from_msg
 

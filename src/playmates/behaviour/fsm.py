@@ -506,10 +506,8 @@ class Behaviour:
     def tick(self, now: float) -> list[Output]:
         """Check timeouts and resend what is unanswered; call it a few times per second."""
         self._check_timeout(now)
-        if self.resume_at is not None and (self.state != RETURN or now >= self.resume_at):
-            paused_in, self.resume_at = self.state, None
-            if paused_in == RETURN:
-                self._next(now)
+        if self.resume_at is not None and now >= self.resume_at:
+            self._next(now)
         if self.state == OBSERVE_OUTCOME:
             self._decide_outcome(now)
         if self.turns is not None:
@@ -526,6 +524,7 @@ class Behaviour:
     def _enter(self, state: str, now: float, *, failure: str = "", detail: str = "",
                target: Choice | None = None) -> None:
         previous, self.state, self.entered = self.state, state, now
+        self.resume_at = None  # a pause at home ends with any change of state
         choice = target or (self.attempt.choice if self.attempt is not None else None)
         report = StateReport(
             state=state, previous_state=previous, interaction=self.completed,

@@ -12,6 +12,7 @@ import os
 import signal
 import time
 
+from playmates.children import pdeathsig
 from playmates.domain import STUDY_PERCENTAGES
 from playmates.experiments.core import Condition, ConditionResult, run_condition, systematic
 
@@ -36,8 +37,6 @@ def _worker_signals(parent: int) -> None:
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    from playmates.launch.supervisor import pdeathsig  # after the signals: a Ctrl-C may come meanwhile
-
     with_parent = pdeathsig(signal.SIGTERM, parent)
     if with_parent is not None:
         with_parent()

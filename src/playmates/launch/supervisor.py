@@ -18,8 +18,6 @@ session runner) to show; ``playmates launch --status-file`` writes them as JSON.
 
 from __future__ import annotations
 
-import ctypes
-import ctypes.util
 import os
 import shlex
 import shutil
@@ -36,12 +34,12 @@ from pathlib import Path
 from queue import Empty, Queue
 from typing import TextIO
 
+from playmates.children import pdeathsig
 from playmates.launch.errors import LaunchError
 from playmates.launch.graph import Entry, NodeSpec, ProcessSpec
 
 __all__ = ["BAD_ARGUMENTS", "CRASH_LOOP", "CRASH_WINDOW", "Failure", "Supervisor", "describe_exit", "pdeathsig"]
 
-_PR_SET_PDEATHSIG = 1
 
 #: Exit status of a node whose parameters or ROS arguments are wrong (playmates_ros.spin):
 #: respawning it would fail the same way.
@@ -49,34 +47,6 @@ BAD_ARGUMENTS = 2
 #: Deaths in a row, each within CRASH_WINDOW seconds of the start, that make a crash loop.
 CRASH_LOOP = 5
 CRASH_WINDOW = 10.0
-
-
-def pdeathsig(signum: int = signal.SIGTERM, parent: int | None = None):
-    """A preexec function that asks Linux to send the child ``signum`` when its parent dies.
-
-    ``parent``: the pid the child must outlive, when the function is made in the child itself
-    (a multiprocessing pool's initializer); by default the process that makes it.
-
-    Children run in their own process groups (so that the launcher alone decides how they stop),
-    which means a SIGKILLed launcher would otherwise leave them running. (Linux sends it when
-    the parent *thread* that started the child ends: start children from a long-lived thread.)
-    """
-    if not sys.platform.startswith("linux"):
-        return None
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
-        prctl = libc.prctl
-    except (OSError, AttributeError):
-        return None
-
-    parent = os.getpid() if parent is None else parent
-
-    def preexec() -> None:
-        prctl(_PR_SET_PDEATHSIG, signum, 0, 0, 0)
-        if os.getppid() != parent:  # the parent died before the request was made
-            os.kill(os.getpid(), signum)
-
-    return preexec
 
 
 def describe_exit(returncode: int) -> str:

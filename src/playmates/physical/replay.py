@@ -27,9 +27,8 @@ from rclpy.serialization import deserialize_message
 from std_msgs.msg import Empty
 
 from playmates.bag.reader import BagReader
-from playmates.children import stop_child
+from playmates.children import pdeathsig, stop_child
 from playmates.launch.dds import local_environment
-from playmates.launch.supervisor import pdeathsig
 from playmates.session import SessionError
 from playmates_ros.qos import MODEL, RECORDS, reliable
 

@@ -23,8 +23,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from playmates.children import stop_child
-from playmates.launch.supervisor import pdeathsig
+from playmates.children import pdeathsig, stop_child
 from playmates.view import ViewError
 
 __all__ = ["DEFAULT_PORT", "main", "register", "serve"]

@@ -15,9 +15,8 @@ import threading
 from collections.abc import Sequence
 from pathlib import Path
 
-from playmates.children import stop_child
+from playmates.children import pdeathsig, stop_child
 from playmates.launch.dds import local_environment
-from playmates.launch.supervisor import pdeathsig
 from playmates.view import ViewError
 
 __all__ = ["ViewProcess"]
