@@ -152,8 +152,12 @@ def _topic_list(args: argparse.Namespace) -> int:
 def _topic_info(args: argparse.Namespace) -> int:
     tool = _probe(args)
     try:
-        topics = dict(_names_and_types(tool, args, True))
         name = args.topic_name
+        # The topic's endpoints settle too: a subscriber discovered after the topic itself would
+        # not change the topic list, and the counts would be read before it came.
+        tool.settle(lambda: (tool.node.get_topic_names_and_types(), tool.node.count_publishers(name),
+                             tool.node.count_subscribers(name)), args.spin_time)
+        topics = dict(_names_and_types(tool, args, True))
         if name not in topics:
             raise Ros2Exit(f"Unknown topic '{name}'")
         end = "\n\n" if args.verbose else "\n"
