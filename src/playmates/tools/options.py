@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 #: Our graph queries wait for discovery to settle instead of spinning a fixed time (probe.py).
-DEFAULT_SPIN_TIME = 3.0
+DEFAULT_SPIN_TIME = 5.0
 
 
 class Ros2Exit(ToolError):

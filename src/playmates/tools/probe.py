@@ -22,8 +22,10 @@ __all__ = ["DISCOVERY_MIN", "DISCOVERY_SETTLE", "Probe", "hidden"]
 #: Seconds without a change in a graph query before it is taken as settled.
 DISCOVERY_SETTLE = 0.5
 #: Seconds after joining before any answer is final: one announcement period of the Fast DDS
-#: profile (1 s) and a margin; a participant seen later was not yet announced.
-DISCOVERY_MIN = 1.5
+#: profile (1 s), then one heartbeat period of Fast DDS's endpoint discovery (1 s, fixed in
+#: EDPSimple), which is how long an endpoint announcement lost on a loaded machine takes to be
+#: sent again, and a margin (CI once printed a subscriber count read 1.5 s after joining, too early).
+DISCOVERY_MIN = 2.5
 T = TypeVar("T")
 
 

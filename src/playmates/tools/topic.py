@@ -48,8 +48,15 @@ def _probe(args: argparse.Namespace, name: str | None = None) -> Any:
 def _names_and_types(tool: Any, args: argparse.Namespace, include_hidden: bool) -> list[tuple[str, list[str]]]:
     from playmates.tools.probe import hidden
 
-    topics = tool.settle(tool.node.get_topic_names_and_types, args.spin_time)
-    return [(n, t) for n, t in topics if include_hidden or not hidden(n)]
+    def view() -> list[tuple[str, list[str], int, int]]:
+        # The endpoints count too: a subscriber discovered after its topic changes no name or
+        # type, and a count read before it came would be printed as final.
+        node = tool.node
+        return [(n, t, node.count_publishers(n), node.count_subscribers(n))
+                for n, t in node.get_topic_names_and_types()]
+
+    topics = tool.settle(view, args.spin_time)
+    return [(n, t) for n, t, _, _ in topics if include_hidden or not hidden(n)]
 
 
 def _expand(tool: Any, topic: str) -> str:
@@ -152,12 +159,8 @@ def _topic_list(args: argparse.Namespace) -> int:
 def _topic_info(args: argparse.Namespace) -> int:
     tool = _probe(args)
     try:
-        name = args.topic_name
-        # The topic's endpoints settle too: a subscriber discovered after the topic itself would
-        # not change the topic list, and the counts would be read before it came.
-        tool.settle(lambda: (tool.node.get_topic_names_and_types(), tool.node.count_publishers(name),
-                             tool.node.count_subscribers(name)), args.spin_time)
         topics = dict(_names_and_types(tool, args, True))
+        name = args.topic_name
         if name not in topics:
             raise Ros2Exit(f"Unknown topic '{name}'")
         end = "\n\n" if args.verbose else "\n"
