@@ -10,6 +10,7 @@ other.
 from __future__ import annotations
 
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -36,3 +37,10 @@ if _WORKER.startswith("gw") and _WORKER[2:].isdigit():
 # node that puts an int into a float field fails here, not silently on the wire.
 os.environ.setdefault("ROS_PYTHON_CHECK_FIELDS", "1")
 os.environ.setdefault("MPLBACKEND", "Agg")
+# A shell without job control starts a background job (`bash scripts/test.sh &`, nohup) with
+# SIGINT ignored, every process it starts inherits that, and then Python installs no Ctrl-C
+# handler: the tests that stop commands with SIGINT would fail for how the suite was started. A
+# handler (not SIG_IGN) is reset to the default on exec, so the commands the tests start get
+# their own Ctrl-C back.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
