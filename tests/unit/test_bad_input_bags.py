@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from mcap.reader import make_reader
 from test_bag_files import make_bag
@@ -104,6 +104,9 @@ def damage(draw):
 @settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
                                                                         HealthCheck.too_slow])
 @given(damage())
+# Found by a run: chunk 4's opcode 0x06 with bit 2 flipped is a footer (0x02), which ended the
+# walk of a file without a summary; chunks 5 and 6 were lost without a warning.
+@example((4, [(0, 4)], False, 0.8435663433337905))
 def test_any_damage_to_one_chunk_loses_nothing_of_the_others(tmp_path_factory, case):
     """Flipped bytes in one chunk, maybe the file cut too (the summary gone): the rest is read."""
     number, hits, keep_metadata, cut = case
@@ -124,6 +127,11 @@ def test_any_damage_to_one_chunk_loses_nothing_of_the_others(tmp_path_factory, c
     with BagReader(path) as bag:
         got = list(bag.messages())
         assert bag.info.message_count == len(got)
+        warnings = bag.info.warnings
+    before_cut = {k for k, c in enumerate(indexes) if c.chunk_start_offset + c.chunk_length <= end}
+    # (counted, not compared: a changed payload byte of a chunk without a CRC is not a loss)
+    if len(got) < sum(1 for i in range(len(written)) if i // EVERY in before_cut):
+        assert warnings, "messages were lost without a warning"
     # Every message of the other whole chunks, in order; the damaged chunk's come out only if
     # its damage did not show (payload bytes of a chunk without a CRC: see docs/bags.md).
     it = iter(got)

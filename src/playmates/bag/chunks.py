@@ -310,19 +310,29 @@ class StreamScan:
         return "; ".join(self.problems)
 
 
+def _chunk_shaped(data: mmap.mmap, at: int) -> bool:
+    """Whether the record at ``at``, whatever its opcode byte says, has a chunk's framing: a known
+    compression and a records length that add up to the record's length."""
+    if at + 9 + _CHUNK_FIXED + 12 > len(data):
+        return False
+    (length,) = struct.unpack_from("<Q", data, at + 1)
+    body_at = at + 9
+    if body_at + length > len(data) or length < _CHUNK_FIXED + 12:
+        return False
+    (clen,) = struct.unpack_from("<I", data, body_at + _CHUNK_FIXED)
+    if clen > 4 or body_at + _CHUNK_FIXED + 4 + clen + 8 > len(data):
+        return False
+    comp = data[body_at + _CHUNK_FIXED + 4: body_at + _CHUNK_FIXED + 4 + clen]
+    (records_len,) = struct.unpack_from("<Q", data, body_at + _CHUNK_FIXED + 4 + clen)
+    return comp in (b"", b"zstd", b"lz4") and _CHUNK_FIXED + 4 + clen + 8 + records_len == length
+
+
 def _resync(data: mmap.mmap, start: int) -> int | None:
     """The offset of the next plausible chunk record at or after ``start``."""
     at = data.find(bytes([_CHUNK]), start)
-    while at != -1 and at + 9 + _CHUNK_FIXED + 12 <= len(data):
-        (length,) = struct.unpack_from("<Q", data, at + 1)
-        body_at = at + 9
-        if body_at + length <= len(data) and length >= _CHUNK_FIXED + 12:
-            (clen,) = struct.unpack_from("<I", data, body_at + _CHUNK_FIXED)
-            if clen <= 4 and body_at + _CHUNK_FIXED + 4 + clen + 8 <= len(data):
-                comp = data[body_at + _CHUNK_FIXED + 4: body_at + _CHUNK_FIXED + 4 + clen]
-                (records_len,) = struct.unpack_from("<Q", data, body_at + _CHUNK_FIXED + 4 + clen)
-                if comp in (b"", b"zstd", b"lz4") and _CHUNK_FIXED + 4 + clen + 8 + records_len == length:
-                    return at
+    while at != -1:
+        if _chunk_shaped(data, at):
+            return at
         at = data.find(bytes([_CHUNK]), at + 1)
     return None
 
@@ -377,8 +387,21 @@ def _walk(path: Path, data: mmap.mmap, size: int, scan: StreamScan, want_message
             continue
         note_skip(at)
         body = data[at + 9:end]
-        if opcode in (_FOOTER, _DATA_END):
+        if opcode != _CHUNK and _chunk_shaped(data, at):
+            # One flipped bit turns a chunk's opcode 0x06 into a footer (0x02), a schema, a
+            # message, ...: read by its opcode it would end the walk or vanish without a word.
+            scan.problems.append(f"{path}: the record at byte {at} has opcode 0x{opcode:02x} but the framing of a "
+                                 "chunk (its opcode byte is damaged); read as a chunk")
+            opcode = _CHUNK
+        if opcode == _FOOTER and length == 20 and end + len(_MAGIC) == size:
             break
+        if opcode == _DATA_END and length == 4:
+            break
+        if opcode in (_FOOTER, _DATA_END):
+            scan.problems.append(f"{path}: a record at byte {at} says it is the {'footer' if opcode == _FOOTER else 'data end'} "
+                                 "but is not where or what one is; skipped")
+            at = end
+            continue
         if opcode == _CHUNK:
             try:
                 chunk = _parse_chunk_body(body, set(scan.channels))
