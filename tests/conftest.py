@@ -19,7 +19,17 @@ ROOT = TESTS.parent
 # Shared helpers for all suites live in tests/support (import support.<module>).
 sys.path.insert(0, str(TESTS))
 
+from hypothesis import settings  # noqa: E402
+
 from playmates.launch.dds import local_environment  # noqa: E402
+
+# The hypothesis properties draw the same examples on every run (derandomize), so a failure in
+# CI is the same failure on a laptop; HYPOTHESIS_PROFILE=explore draws new ones each run, to hunt
+# (`HYPOTHESIS_PROFILE=explore bash scripts/test.sh tests/unit --count 5`; it found the damaged
+# chunk opcode that docs/bags.md now describes).
+settings.register_profile("repeatable", derandomize=True)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 os.environ.update(local_environment())
 # Fast DDS computes ports from the domain (7400 + 250 x domain): 1..200 stays below 65535,
