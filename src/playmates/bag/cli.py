@@ -533,11 +533,13 @@ def play_main(args: argparse.Namespace) -> int:
                 playback_duration=args.playback_duration if args.playback_duration >= 0 else None,
                 playback_until_ns=until_ns, start_paused=args.start_paused, delay=args.delay,
             )  # fmt: skip
-            player.open()
-            total = None if args.loop else sum(bag.info.topic(t).count for t in player.outputs)
-            bar = _progress("played", total)
-            player.on_message = lambda _t: bar.update()
+            # The controls come first: a script that resumes a --start-paused player with SIGUSR1
+            # once its subscribers see the publishers (playmates view --play) must not kill it.
             with _on_signals(player.stop), _pause_controls(player.toggle_paused, not args.disable_keyboard_controls):
+                player.open()
+                total = None if args.loop else sum(bag.info.topic(t).count for t in player.outputs)
+                bar = _progress("played", total)
+                player.on_message = lambda _t: bar.update()
                 try:
                     if args.start_paused:
                         log.info("Playback paused: press Space (or send SIGUSR1) to start.")

@@ -29,6 +29,8 @@ from playmates.view import ViewError
 __all__ = ["DEFAULT_PORT", "main", "register", "serve"]
 
 DEFAULT_PORT = 8377
+#: Seconds a bag player waits, paused, for the view's subscriptions to match its publishers.
+MATCH_TIMEOUT = 15.0
 _ROBOT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")  # one ROS 2 namespace token
 
 
@@ -85,6 +87,17 @@ def _check(args: argparse.Namespace) -> None:
         raise ViewError(f"--rate must be positive, got {args.rate:g}")
 
 
+def _bag_topics(path: str) -> set[str]:
+    """The topics of the bag at ``path`` (a bag that cannot be read is named by the player itself)."""
+    from playmates.bag import BagError, BagReader
+
+    try:
+        with BagReader(path) as bag:
+            return {t.name for t in bag.info.topics}
+    except BagError:
+        return set()
+
+
 async def serve(args: argparse.Namespace) -> int:
     """Serve the page until SIGINT or SIGTERM; the ROS node and any bag player stop with it."""
     from playmates.view.server import ViewServer
@@ -110,16 +123,29 @@ async def serve(args: argparse.Namespace) -> int:
         domain = args.domain_id if args.domain_id is not None else os.environ.get("ROS_DOMAIN_ID", "0")
         print(f"playmates view: {url}  (robots {', '.join(args.robots)}; ROS domain {domain}"
               f"{', this host only' if args.local else ''}; Ctrl-C stops)", flush=True)
+        paused: tuple[set[str], float] | None = None  # (the bag's topics, when to play anyway)
         if args.play:
+            paused = (_bag_topics(args.play), loop.time() + MATCH_TIMEOUT)
+            # Paused until the view's subscriptions have matched the player's publishers: a
+            # short bag played at once was over before discovery had joined the two (a loaded
+            # machine takes seconds), and the page never showed it.
             player = subprocess.Popen(
                 [sys.executable, "-m", "playmates.cli", "bag", "play", args.play, "--rate", f"{args.rate:g}",
-                 "--delay", "1.0", *(["--loop"] if args.loop else [])], stdin=subprocess.DEVNULL,
-                preexec_fn=pdeathsig())  # stopped with the view, even if the view is killed
+                 "--start-paused", "--disable-keyboard-controls", *(["--delay", "1.0", "--loop"] if args.loop else [])],
+                stdin=subprocess.DEVNULL, preexec_fn=pdeathsig())  # stopped with the view, even if it is killed
         while not stop.is_set():
             try:
-                await asyncio.wait_for(stop.wait(), 0.5)
+                await asyncio.wait_for(stop.wait(), 0.1 if paused else 0.5)
             except TimeoutError:
                 pass
+            if paused is not None and player is not None and player.poll() is None:
+                waiting = node.unmatched(paused[0])
+                if not waiting or loop.time() >= paused[1]:
+                    if waiting:
+                        print(f"playmates view: no publisher of the bag player matched {', '.join(waiting)} "
+                              f"within {MATCH_TIMEOUT:g} s; playing anyway", flush=True)
+                    player.send_signal(signal.SIGUSR1)  # bag play's resume
+                    paused = None
             if player is not None and player.poll() is not None:
                 print(f"playmates view: the bag ended (player exit {player.returncode}); the page stays "
                       "until Ctrl-C", flush=True)

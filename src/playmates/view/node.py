@@ -111,7 +111,10 @@ class ViewNode:
         self.executor = _executor(self.context, executor)
         self.executor.add_node(self.node)
         self._warned: set[str] = set()
-        sub = self.node.create_subscription
+        self._subscriptions: dict[str, Any] = {}
+
+        def sub(kind: Any, topic: str, callback: Any, profile: Any) -> None:
+            self._subscriptions[topic] = self.node.create_subscription(kind, topic, callback, profile)
         for robot in state.robots:
             ns = f"/{robot}"
 
@@ -133,6 +136,10 @@ class ViewNode:
         sub(Turn, "/turn", lambda msg: self._guard(self._on_turn, "", msg), qos.STATE)
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._spin, name="view-ros", daemon=True)
+
+    def unmatched(self, topics: set[str]) -> list[str]:
+        """Those of ``topics`` the view subscribes to that no publisher is matched with yet."""
+        return sorted(t for t in topics if t in self._subscriptions and not self._subscriptions[t].get_publisher_count())
 
     # ---- running -------------------------------------------------------------------------
     def start(self) -> None:
