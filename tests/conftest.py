@@ -54,3 +54,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # their own Ctrl-C back.
 if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
     signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def pytest_sessionfinish(session, exitstatus):  # noqa: ANN001, ANN201, ARG001 - pytest's hook
+    """A test that failed before it stopped a command it started leaves nothing running."""
+    from support.processes import stop_left_running
+
+    left = stop_left_running()
+    if left:
+        print(f"\nstopped {len(left)} process(es) that tests left running: {', '.join(left)}", file=sys.stderr)

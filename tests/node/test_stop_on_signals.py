@@ -37,7 +37,12 @@ def stop_alone(proc: Process, marker: str, signum: int, timeout: float = 60.0) -
     """Signal the command alone; wait for it; fail if anything it started is still running."""
     seen = started_by(proc.pid, marker)
     os.kill(proc.pid, signum)
-    code = proc.wait_exit(timeout)
+    try:
+        code = proc.wait_exit(timeout)
+    finally:
+        if proc.proc.poll() is None:  # it failed to stop: do not leave it running after the test
+            proc.proc.kill()
+            proc.proc.wait(5)
     assert_none_survive(marker, seen)
     assert "Traceback" not in proc.output, proc.output
     return code

@@ -40,12 +40,16 @@ import subprocess
 import sys
 import threading
 import time
+import weakref
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 PYTHON = sys.executable
+#: The Processes of this pytest process, for stop_left_running at the session's end (weak: one
+#: still running is kept alive by its output reader threads; the rest may go).
+_STARTED: weakref.WeakSet[Process] = weakref.WeakSet()
 
 
 def wait_until(predicate: Callable[[], Any], timeout: float = 10.0, interval: float = 0.02, what: str = "condition") -> Any:
@@ -91,6 +95,7 @@ class Process:
         ]
         for t in self._readers:
             t.start()
+        _STARTED.add(self)
 
     def _pump(self, stream: Any, into: list[str]) -> None:
         for line in stream:
@@ -167,6 +172,23 @@ class Process:
 
     def __exit__(self, *exc: Any) -> None:
         self.stop()
+
+
+def stop_left_running(grace: float = 5.0) -> list[str]:
+    """Stop every Process still running (a test that failed before it stopped its command):
+    SIGINT to all, SIGKILL to those still running ``grace`` s later. Returns their names."""
+    left = [p for p in _STARTED if p.proc.poll() is None]
+    for p in left:
+        p.proc.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + grace
+    for p in left:
+        try:
+            p.proc.wait(max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.proc.kill()
+            p.proc.wait(5)
+    _STARTED.clear()
+    return [f"{p.name} (pid {p.pid})" for p in left]
 
 
 def start_module(module: str, *args: str, env: dict[str, str] | None = None, name: str | None = None) -> Process:

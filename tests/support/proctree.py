@@ -21,8 +21,10 @@ or by starting a session of its own:
 from __future__ import annotations
 
 import os
+import signal
 import time
 import uuid
+from contextlib import suppress
 from pathlib import Path
 
 __all__ = ["MARKER", "assert_none_survive", "describe", "descendants", "marker_env", "marked", "new_marker",
@@ -128,6 +130,9 @@ def assert_none_survive(marker: str, seen: dict[int, int], grace: float = 3.0) -
         if not left:
             return
         if time.monotonic() >= deadline:
-            raise AssertionError(f"{len(left)} process(es) outlived the command:\n  "
-                                 + "\n  ".join(describe(pid) for pid in left))
+            named = [describe(pid) for pid in left]
+            for pid in left:  # named; now gone, so a failing test leaves nothing running
+                with suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGKILL)
+            raise AssertionError(f"{len(left)} process(es) outlived the command:\n  " + "\n  ".join(named))
         time.sleep(0.1)
