@@ -88,9 +88,18 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def _bag_topics(path: str) -> set[str]:
-    """The topics of the bag at ``path`` (a bag that cannot be read is named by the player itself)."""
+    """The topics of the bag at ``path``, from its metadata and summary (the player reads the
+    data; a damaged bag, which only a full read can list, is read whole, and one that cannot be
+    read at all is named by the player itself)."""
+    from rosbags.rosbag2 import Reader
+
     from playmates.bag import BagError, BagReader
 
+    try:
+        with Reader(path) as reader:
+            return {c.topic for c in reader.connections}
+    except Exception:  # noqa: BLE001 - rosbags' errors for a damaged bag are many; BagReader names them
+        pass
     try:
         with BagReader(path) as bag:
             return {t.name for t in bag.info.topics}
@@ -125,7 +134,9 @@ async def serve(args: argparse.Namespace) -> int:
               f"{', this host only' if args.local else ''}; Ctrl-C stops)", flush=True)
         paused: tuple[set[str], float] | None = None  # (the bag's topics, when to play anyway)
         if args.play:
-            paused = (_bag_topics(args.play), loop.time() + MATCH_TIMEOUT)
+            # (in a thread: a damaged bag is read whole, and the page must answer meanwhile)
+            topics = await asyncio.to_thread(_bag_topics, args.play)
+            paused = (topics, loop.time() + MATCH_TIMEOUT)
             # Paused until the view's subscriptions have matched the player's publishers: a
             # short bag played at once was over before discovery had joined the two (a loaded
             # machine takes seconds), and the page never showed it.
