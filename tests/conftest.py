@@ -25,8 +25,8 @@ from playmates.launch.dds import local_environment  # noqa: E402
 
 # The hypothesis properties draw the same examples on every run (derandomize), so a failure in
 # CI is the same failure on a laptop; HYPOTHESIS_PROFILE=explore draws new ones each run, to hunt
-# (`HYPOTHESIS_PROFILE=explore bash scripts/test.sh tests/unit --count 5`; it found the damaged
-# chunk opcode that docs/bags.md now describes).
+# (`HYPOTHESIS_PROFILE=explore bash scripts/test.sh tests/unit`, run again and again; it found
+# the damaged chunk opcode that docs/bags.md now describes).
 settings.register_profile("repeatable", derandomize=True)
 settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
