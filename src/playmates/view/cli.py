@@ -31,6 +31,10 @@ __all__ = ["DEFAULT_PORT", "main", "register", "serve"]
 DEFAULT_PORT = 8377
 #: Seconds a bag player waits, paused, for the view's subscriptions to match its publishers.
 MATCH_TIMEOUT = 15.0
+#: Seconds it waits more once they have: the view seeing the player does not mean the player
+#: sees the view (an announcement lost one way is sent again on Fast DDS's 1 s endpoint
+#: heartbeat), and what the player publishes to a reader it does not know yet is not delivered.
+MATCH_SETTLE = 1.5
 _ROBOT = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")  # one ROS 2 namespace token
 
 
@@ -133,6 +137,7 @@ async def serve(args: argparse.Namespace) -> int:
         print(f"playmates view: {url}  (robots {', '.join(args.robots)}; ROS domain {domain}"
               f"{', this host only' if args.local else ''}; Ctrl-C stops)", flush=True)
         paused: tuple[set[str], float] | None = None  # (the bag's topics, when to play anyway)
+        matched_at: float | None = None  # since when the view has matched all of them
         if args.play:
             # (in a thread: a damaged bag is read whole, and the page must answer meanwhile)
             topics = await asyncio.to_thread(_bag_topics, args.play)
@@ -150,8 +155,9 @@ async def serve(args: argparse.Namespace) -> int:
             except TimeoutError:
                 pass
             if paused is not None and player is not None and player.poll() is None:
-                waiting = node.unmatched(paused[0])
-                if not waiting or loop.time() >= paused[1]:
+                waiting, now = node.unmatched(paused[0]), loop.time()
+                matched_at = None if waiting else matched_at or now
+                if (matched_at is not None and now >= matched_at + MATCH_SETTLE) or now >= paused[1]:
                     if waiting:
                         print(f"playmates view: no publisher of the bag player matched {', '.join(waiting)} "
                               f"within {MATCH_TIMEOUT:g} s; playing anyway", flush=True)
